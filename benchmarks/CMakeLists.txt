@@ -1,0 +1,17 @@
+# The `decant bench` subcommands (whole runs writing JSON) and Google Benchmark micro timings.
+# KDL is linked here for side-by-side comparisons only; it never enters a decant:: library.
+add_library(decant_bench STATIC
+  bench_common.cpp
+  bench_ik.cpp
+  bench_collision.cpp)
+target_include_directories(decant_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(decant_bench
+  PUBLIC decant::core
+  PRIVATE decant::model decant::kinematics decant::collision decant::validation
+          orocos-kdl ${kdl_parser_LIBRARIES})
+target_include_directories(decant_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS})
+target_compile_options(decant_bench PRIVATE ${DECANT_WARNINGS})
+
+add_executable(decant_micro_benchmarks micro_benchmarks.cpp)
+target_link_libraries(decant_micro_benchmarks PRIVATE decant::kinematics decant::collision decant::validation
+  benchmark::benchmark benchmark::benchmark_main)

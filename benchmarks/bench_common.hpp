@@ -1,0 +1,77 @@
+#pragma once
+// Shared plumbing of the `decant bench` subcommands: argument parsing that refuses unknown flags,
+// a small JSON writer, median/mean, and fixed-width tables for people.
+
+#include <map>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace decant::bench {
+
+/// Parsed "--flag value" and "--switch" arguments; unknown flags are refused with a clear error.
+class BenchArgs {
+public:
+  /// Parses args; `valued` flags take a value, `switches` take none. Throws InvalidArgument naming the flag.
+  BenchArgs(const std::vector<std::string>& args, const std::vector<std::string>& valued,
+            const std::vector<std::string>& switches);
+  /// True if the switch or valued flag was given.
+  bool has(const std::string& flag) const;
+  /// The value of a flag, or fallback.
+  std::string get(const std::string& flag, const std::string& fallback = {}) const;
+  /// The value parsed as a positive integer, or fallback; throws InvalidArgument on bad text.
+  long getPositive(const std::string& flag, long fallback) const;
+  /// The value parsed as an unsigned integer (0 allowed), or fallback.
+  unsigned long long getUnsigned(const std::string& flag, unsigned long long fallback) const;
+
+private:
+  std::map<std::string, std::string> values_;
+};
+
+/// Median of the values (0 for none); takes a copy to sort.
+double median(std::vector<double> values);
+/// Arithmetic mean (0 for none).
+double mean(const std::vector<double>& values);
+
+/// A JSON object built in place; keys keep insertion order. Values are serialised when set, so
+/// nested objects and arrays are copied in. Non-finite numbers print as null.
+class Json {
+public:
+  /// Sets key to a number.
+  Json& set(const std::string& key, double value);
+  /// Sets key to an integer.
+  Json& set(const std::string& key, long long value);
+  /// Sets key to an integer.
+  Json& set(const std::string& key, int value) { return set(key, static_cast<long long>(value)); }
+  /// Sets key to an integer.
+  Json& set(const std::string& key, std::size_t value) { return set(key, static_cast<long long>(value)); }
+  /// Sets key to a string (escaped).
+  Json& set(const std::string& key, const std::string& value);
+  /// Sets key to a string (escaped).
+  Json& set(const std::string& key, const char* value) { return set(key, std::string(value)); }
+  /// Sets key to a boolean.
+  Json& setBool(const std::string& key, bool value);
+  /// Sets key to a nested object.
+  Json& set(const std::string& key, const Json& value);
+  /// Sets key to an array of objects.
+  Json& set(const std::string& key, const std::vector<Json>& values);
+  /// Serialised text on one line.
+  std::string dump() const;
+
+private:
+  Json& raw(const std::string& key, std::string text);
+  std::vector<std::pair<std::string, std::string>> fields_;  // key -> serialised value
+};
+
+/// Writes json to path (creating or replacing it); throws Error naming the path on failure.
+void writeJsonFile(const std::string& path, const Json& json);
+
+/// Prints rows as a fixed-width table with a header line.
+void printTable(std::ostream& out, const std::vector<std::string>& header,
+                const std::vector<std::vector<std::string>>& rows);
+
+/// Formats a number with the given digits after the point.
+std::string fixed(double value, int digits);
+
+}  // namespace decant::bench

@@ -1,0 +1,48 @@
+#pragma once
+// Finds and loads the shipped (or a user's) models by name from a models directory laid out as
+// robots/NAME.yaml, containers/NAME.yaml, materials/NAME.yaml, scenes/NAME.yaml.
+
+#include "decant/model/container_model.hpp"
+#include "decant/model/material_model.hpp"
+#include "decant/model/robot_model.hpp"
+#include "decant/model/scene_model.hpp"
+
+#include <string>
+#include <vector>
+
+namespace decant {
+
+/// The models directory in use: $DECANT_MODEL_DIR, else the source tree's models/ when it exists,
+/// else the installed share/decant/models.
+std::string defaultModelDirectory();
+
+/// Loads models by name from one directory and checks cross-references.
+class ModelLibrary {
+public:
+  /// A library over `directory` (defaultModelDirectory() when empty).
+  explicit ModelLibrary(std::string directory = {});
+  /// The directory searched.
+  const std::string& directory() const noexcept { return directory_; }
+
+  /// Names available in each category, sorted.
+  std::vector<std::string> robotNames() const;
+  std::vector<std::string> containerNames() const;   ///< Container names, sorted.
+  std::vector<std::string> materialNames() const;    ///< Material names, sorted.
+  std::vector<std::string> sceneNames() const;       ///< Scene names, sorted.
+
+  /// Loads a model by name; throws InvalidArgument naming the argument if the name is unknown.
+  RobotModel robot(const std::string& name) const;
+  ContainerModel container(const std::string& name) const;   ///< See robot().
+  MaterialModel material(const std::string& name) const;     ///< See robot().
+  SceneModel scene(const std::string& name) const;           ///< See robot(); also checks its references.
+
+  /// Loads every model and returns all containers; throws ModelError on a duplicate name.
+  std::vector<ContainerModel> allContainers() const;
+
+private:
+  std::string path(const char* category, const std::string& name) const;
+  std::vector<std::string> names(const char* category) const;
+  std::string directory_;
+};
+
+}  // namespace decant

@@ -1,0 +1,49 @@
+#pragma once
+// A pouring situation as data: which robot where, the table, the receiver and the source with
+// their poses, extra obstacles, the material and the target amount.
+
+#include "decant/model/shape.hpp"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace decant {
+
+/// A placed container in a scene.
+struct PlacedContainer {
+  std::string container;       ///< Container model name.
+  Pose pose = Pose::Identity();///< Container frame in the world.
+};
+
+/// A static obstacle: named shapes at a pose.
+struct SceneObject {
+  std::string name;                      ///< Unique in the scene.
+  Pose pose = Pose::Identity();          ///< Object frame in the world.
+  std::vector<CollisionShape> shapes;    ///< In the object frame.
+};
+
+/// One scene.
+struct SceneModel {
+  std::string name;
+  std::string source_file;
+  std::string robot;                     ///< Robot model name.
+  Pose base_pose = Pose::Identity();     ///< Robot base link in the world.
+  Eigen::VectorXd initial_joints;        ///< Arm joint values; empty means mid-limits.
+  SceneObject table;                     ///< The support surface.
+  PlacedContainer receiver;
+  PlacedContainer source;
+  std::string material;                  ///< Material model name in the source.
+  double fill_mass = 0.0;                ///< Material held by the source at the start [kg].
+  double target_amount = 0.0;            ///< Amount to pour [kg].
+  std::vector<SceneObject> obstacles;    ///< Further obstacles.
+};
+
+/// Loads one scene YAML; throws ModelError naming file, line and field.
+SceneModel loadScene(const std::string& path);
+/// Parses scene YAML text; `source` names it in messages.
+SceneModel parseScene(const std::string& yaml_text, const std::string& source);
+
+}  // namespace decant

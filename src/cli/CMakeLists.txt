@@ -1,0 +1,8 @@
+add_executable(decant main.cpp)
+target_link_libraries(decant PRIVATE decant::core decant::model)
+target_compile_options(decant PRIVATE ${DECANT_WARNINGS})
+if(DECANT_BUILD_BENCHMARKS)
+  target_link_libraries(decant PRIVATE decant_bench)
+  target_compile_definitions(decant PRIVATE DECANT_WITH_BENCH=1)
+endif()
+install(TARGETS decant RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

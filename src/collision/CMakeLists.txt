@@ -1,0 +1,6 @@
+decant_layer(collision
+  SOURCES
+    allowed_collision_matrix.cpp
+    collision_world.cpp
+  PUBLIC_DEPS decant::kinematics
+  PRIVATE_DEPS fcl ccd)

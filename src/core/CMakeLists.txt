@@ -1,0 +1,7 @@
+decant_layer(core
+  SOURCES
+    error.cpp
+    logging.cpp
+    pose.cpp
+    random.cpp
+  PUBLIC_DEPS Eigen3::Eigen)

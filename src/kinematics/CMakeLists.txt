@@ -1,0 +1,8 @@
+decant_layer(kinematics
+  SOURCES
+    kinematic_model.cpp
+    forward_kinematics.cpp
+    inverse_kinematics.cpp
+    joint_trajectory.cpp
+  PUBLIC_DEPS decant::model Eigen3::Eigen
+  PRIVATE_DEPS NLopt::nlopt_cxx)

@@ -1,0 +1,16 @@
+decant_layer(model
+  SOURCES
+    model_error.cpp
+    shape.cpp
+    yaml_reader.cpp
+    robot_model.cpp
+    container_model.cpp
+    material_model.cpp
+    scene_model.cpp
+    model_library.cpp
+  PUBLIC_DEPS decant::core
+  PRIVATE_DEPS yaml-cpp ${urdfdom_LIBRARIES})
+target_include_directories(decant_model SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_compile_definitions(decant_model PRIVATE
+  DECANT_SOURCE_MODEL_DIR="${DECANT_SOURCE_MODEL_DIR}"
+  DECANT_INSTALL_MODEL_DIR="${DECANT_INSTALL_MODEL_DIR}")

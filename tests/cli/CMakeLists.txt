@@ -1,0 +1,1 @@
+# tests of the cli layer (filled in below)

@@ -1,0 +1,1 @@
+# tests of the collision layer (filled in below)

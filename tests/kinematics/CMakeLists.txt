@@ -1,0 +1,1 @@
+# tests of the kinematics layer (filled in below)

@@ -1,0 +1,1 @@
+# tests of the validation layer (filled in below)
