@@ -1,0 +1,81 @@
+#include "decant/model/scene_model.hpp"
+
+#include "yaml_reader.hpp"
+
+#include <set>
+
+namespace decant {
+
+namespace {
+
+PlacedContainer readPlaced(const detail::YamlField& field) {
+  field.requireMap();
+  PlacedContainer placed;
+  placed.container = field.required("container").string();
+  placed.pose = detail::readPose(field);
+  field.finish();
+  return placed;
+}
+
+SceneModel readScene(const detail::YamlField& root) {
+  root.requireMap();
+  SceneModel s;
+  s.source_file = root.file();
+  const auto name_field = root.required("name");
+  s.name = name_field.string();
+  detail::requireNameMatchesFile(name_field, s.name);
+  (void)root.optional("description");
+  s.robot = root.required("robot").string();
+  if (auto base = root.optional("base")) {
+    base->requireMap();
+    s.base_pose = detail::readPose(*base);
+    base->finish();
+  }
+  if (auto joints = root.optional("initial_joints")) {
+    const auto values = joints->numberList();
+    s.initial_joints = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  }
+  const auto table = root.required("table");
+  table.requireMap();
+  const Vec3 size = table.required("size").vec3();
+  if ((size.array() <= 0.0).any()) table.required("size").fail("table sizes must be positive");
+  s.table.name = "table";
+  s.table.pose = detail::readPose(table);
+  s.table.shapes.push_back(CollisionShape{"top", Shape::box(size.x(), size.y(), size.z()), Pose::Identity()});
+  table.finish();
+  s.receiver = readPlaced(root.required("receiver"));
+  s.source = readPlaced(root.required("source"));
+  s.material = root.required("material").string();
+  s.fill_mass = root.required("fill_mass").nonNegative();
+  const auto target = root.required("target_amount");
+  s.target_amount = target.positive();
+  if (s.target_amount > s.fill_mass) target.fail("exceeds fill_mass");
+  std::set<std::string> names = {"table", "receiver", "source"};
+  if (auto obstacles = root.optional("obstacles")) {
+    for (const auto& entry : obstacles->elements()) {
+      entry.requireMap();
+      SceneObject object;
+      const auto obstacle_name = entry.required("name");
+      object.name = obstacle_name.string();
+      if (!names.insert(object.name).second) obstacle_name.fail("duplicate object name '" + object.name + "'");
+      object.pose = detail::readPose(entry);
+      const auto shapes = entry.required("shapes");
+      object.shapes = detail::readShapes(shapes);
+      if (object.shapes.empty()) shapes.fail("an obstacle needs at least one shape");
+      entry.finish();
+      s.obstacles.push_back(std::move(object));
+    }
+  }
+  root.finish();
+  return s;
+}
+
+}  // namespace
+
+SceneModel loadScene(const std::string& path) { return readScene(detail::YamlField::load(path)); }
+
+SceneModel parseScene(const std::string& yaml_text, const std::string& source) {
+  return readScene(detail::YamlField::parse(yaml_text, source));
+}
+
+}  // namespace decant

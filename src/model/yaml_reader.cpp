@@ -1,0 +1,235 @@
+#include "yaml_reader.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace decant::detail {
+
+namespace {
+/// Quaternions farther than this from unit norm are refused (issue 2: "normalize within 1e-6").
+constexpr double kQuaternionNormTolerance = 1e-6;
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null: return "null";
+    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Sequence: return "a sequence";
+    case YAML::NodeType::Map: return "a mapping";
+    default: return "nothing";
+  }
+}
+}  // namespace
+
+YamlField::YamlField(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)),
+      read_keys_(std::make_shared<std::set<std::string>>()) {}
+
+YamlField YamlField::parse(const std::string& text, const std::string& file) {
+  try {
+    return YamlField(YAML::Load(text), std::make_shared<const std::string>(file), "");
+  } catch (const YAML::Exception& e) {
+    throw ModelError(file, e.mark.is_null() ? 0 : e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+  }
+}
+
+YamlField YamlField::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ModelError(path, 0, "", "cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse(buffer.str(), path);
+}
+
+int YamlField::line() const {
+  const YAML::Mark mark = node_.Mark();
+  return mark.is_null() ? 0 : mark.line + 1;
+}
+
+void YamlField::fail(const std::string& reason) const { throw ModelError(*file_, line(), path_, reason); }
+
+void YamlField::requireMap() const {
+  if (!node_.IsMap()) fail("expected a mapping, got " + describe(node_));
+}
+
+bool YamlField::has(const std::string& key) const { return node_.IsMap() && node_[key]; }
+
+std::optional<YamlField> YamlField::optional(const std::string& key) const {
+  requireMap();
+  read_keys_->insert(key);
+  const YAML::Node child = node_[key];
+  if (!child) return std::nullopt;
+  return YamlField(child, file_, path_.empty() ? key : path_ + "." + key);
+}
+
+YamlField YamlField::required(const std::string& key) const {
+  auto child = optional(key);
+  if (!child) throw ModelError(*file_, line(), path_.empty() ? key : path_ + "." + key, "missing required field");
+  if (child->node_.IsNull()) child->fail("value is empty");
+  return *child;
+}
+
+std::vector<YamlField> YamlField::elements() const {
+  if (!node_.IsSequence()) fail("expected a sequence, got " + describe(node_));
+  std::vector<YamlField> out;
+  out.reserve(node_.size());
+  for (std::size_t i = 0; i < node_.size(); ++i)
+    out.emplace_back(node_[i], file_, path_ + "[" + std::to_string(i) + "]");
+  return out;
+}
+
+void YamlField::finish() const {
+  requireMap();
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>("");
+    if (read_keys_->count(key) == 0) {
+      const YAML::Mark mark = entry.first.Mark();
+      throw ModelError(*file_, mark.is_null() ? line() : mark.line + 1, path_.empty() ? key : path_ + "." + key,
+                       "unknown field");
+    }
+  }
+}
+
+double YamlField::number() const {
+  if (!node_.IsScalar()) fail("expected a number, got " + describe(node_));
+  const std::string text = node_.Scalar();
+  double value = 0.0;
+  // yaml-cpp accepts .nan/.inf; refuse them here with a clear reason.
+  try {
+    value = node_.as<double>();
+  } catch (const YAML::Exception&) {
+    fail("expected a number, got '" + text + "'");
+  }
+  if (std::isnan(value)) fail("NaN is not allowed");
+  if (!std::isfinite(value)) fail("infinite values are not allowed");
+  return value;
+}
+
+double YamlField::positive() const {
+  const double value = number();
+  if (!(value > 0.0)) fail("must be positive, got " + node_.Scalar());
+  return value;
+}
+
+double YamlField::nonNegative() const {
+  const double value = number();
+  if (value < 0.0) fail("must not be negative, got " + node_.Scalar());
+  return value;
+}
+
+long YamlField::integer(long lo, long hi) const {
+  const double value = number();
+  if (value != std::floor(value)) fail("expected an integer, got " + node_.Scalar());
+  if (value < static_cast<double>(lo) || value > static_cast<double>(hi))
+    fail("must be within [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + node_.Scalar());
+  return static_cast<long>(value);
+}
+
+std::string YamlField::string() const {
+  if (!node_.IsScalar() || node_.Scalar().empty()) fail("expected a non-empty string, got " + describe(node_));
+  return node_.Scalar();
+}
+
+std::string YamlField::oneOf(const std::vector<std::string>& words) const {
+  const std::string value = string();
+  std::string list;
+  for (const auto& word : words) {
+    if (word == value) return value;
+    list += (list.empty() ? "" : ", ") + word;
+  }
+  fail("must be one of " + list + "; got '" + value + "'");
+}
+
+std::vector<double> YamlField::numberList() const {
+  std::vector<double> values;
+  for (const auto& element : elements()) values.push_back(element.number());
+  return values;
+}
+
+std::vector<double> YamlField::numbers(std::size_t n) const {
+  const auto items = elements();
+  if (items.size() != n)
+    fail("expected " + std::to_string(n) + " numbers, got " + std::to_string(items.size()));
+  std::vector<double> values;
+  for (const auto& element : items) values.push_back(element.number());
+  return values;
+}
+
+Vec3 YamlField::vec3() const {
+  const auto v = numbers(3);
+  return Vec3(v[0], v[1], v[2]);
+}
+
+Pose readPose(const YamlField& owner) {
+  Vec3 position = Vec3::Zero();
+  if (auto p = owner.optional("position")) position = p->vec3();
+  const auto rpy = owner.optional("rpy");
+  const auto quat = owner.optional("quat_xyzw");
+  if (rpy && quat) quat->fail("give either rpy or quat_xyzw, not both");
+  if (quat) {
+    const auto q = quat->numbers(4);
+    Eigen::Quaterniond orientation(q[3], q[0], q[1], q[2]);
+    const double norm = orientation.norm();
+    if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
+      std::ostringstream reason;
+      reason.precision(9);
+      reason << "quaternion is not unit length (norm " << norm << ", tolerance " << kQuaternionNormTolerance << ")";
+      quat->fail(reason.str());
+    }
+    return makePose(position, orientation);
+  }
+  if (rpy) return makePose(position, rpy->vec3());
+  return makePose(position, Vec3::Zero().eval());
+}
+
+CollisionShape readShape(const YamlField& entry) {
+  entry.requireMap();
+  CollisionShape out;
+  out.name = entry.required("name").string();
+  static const char* kTypes[] = {"box", "sphere", "cylinder", "capsule"};
+  int found = 0;
+  for (const char* type : kTypes) {
+    auto geometry = entry.optional(type);
+    if (!geometry) continue;
+    ++found;
+    geometry->requireMap();
+    const std::string kind = type;
+    if (kind == "box") {
+      const auto size = geometry->required("size");
+      const Vec3 s = size.vec3();
+      if ((s.array() <= 0.0).any()) size.fail("box sizes must be positive");
+      out.shape = Shape::box(s.x(), s.y(), s.z());
+    } else if (kind == "sphere") {
+      out.shape = Shape::sphere(geometry->required("radius").positive());
+    } else {
+      const double radius = geometry->required("radius").positive();
+      const double length = geometry->required("length").positive();
+      out.shape = kind == "cylinder" ? Shape::cylinder(radius, length) : Shape::capsule(radius, length);
+    }
+    geometry->finish();
+  }
+  if (found != 1) entry.fail("a shape needs exactly one of box, sphere, cylinder, capsule");
+  out.origin = readPose(entry);
+  entry.finish();
+  return out;
+}
+
+std::vector<CollisionShape> readShapes(const YamlField& sequence) {
+  std::vector<CollisionShape> shapes;
+  std::set<std::string> names;
+  for (const auto& entry : sequence.elements()) {
+    CollisionShape shape = readShape(entry);
+    if (!names.insert(shape.name).second) entry.required("name").fail("duplicate shape name '" + shape.name + "'");
+    shapes.push_back(std::move(shape));
+  }
+  return shapes;
+}
+
+void requireNameMatchesFile(const YamlField& name_field, const std::string& name) {
+  const std::filesystem::path file(name_field.file());
+  if (file.extension() == ".yaml" && file.stem().string() != name)
+    name_field.fail("name '" + name + "' differs from the file name '" + file.filename().string() + "'");
+}
+
+}  // namespace decant::detail

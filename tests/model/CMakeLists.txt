@@ -1,1 +1,4 @@
-# tests of the model layer (filled in below)
+decant_test(decant_model_test
+  SOURCES shape_test.cpp robot_model_test.cpp container_model_test.cpp material_model_test.cpp
+          scene_model_test.cpp model_library_test.cpp
+  LIBS decant::model)

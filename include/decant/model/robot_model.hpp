@@ -59,7 +59,8 @@ struct GripperModel {
 class RobotModel {
 public:
   std::string name;                 ///< Robot name ("iiwa14").
-  std::string source_file;          ///< The file it came from, for messages.
+  std::string source_file;          ///< The URDF file it was parsed from (or the source name given).
+  std::string description_file;     ///< The robot description YAML, when loaded through one.
   std::vector<LinkModel> links;     ///< Parents precede children.
   std::vector<JointModel> joints;   ///< In URDF order of appearance along the tree.
   std::string base_link;            ///< First link of the arm chain.

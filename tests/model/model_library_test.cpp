@@ -1,0 +1,110 @@
+#include "decant/core/error.hpp"
+#include "decant/model/model_library.hpp"
+#include "model_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace decant {
+namespace {
+
+const ModelLibrary& shipped() {
+  static const ModelLibrary library(DECANT_TEST_MODEL_DIR);
+  return library;
+}
+
+/// Horizontal distance of the mouth centre from the graspable axis.
+double mouthOffset(const ContainerModel& c) {
+  const Vec3 axis = (c.graspable->p2 - c.graspable->p1).normalized();
+  const Vec3 d = c.mouthCentre() - c.graspable->p1;
+  return (d - d.dot(axis) * axis).norm();
+}
+
+TEST(ModelLibrary, EveryShippedModelLoads) {
+  const auto& lib = shipped();
+  for (const auto& name : lib.robotNames()) EXPECT_NO_THROW(lib.robot(name)) << name;
+  for (const auto& name : lib.materialNames()) EXPECT_NO_THROW(lib.material(name)) << name;
+  for (const auto& name : lib.sceneNames()) EXPECT_NO_THROW(lib.scene(name)) << name;
+  EXPECT_NO_THROW(lib.allContainers());
+}
+
+TEST(ModelLibrary, ShipsTheRobotsScenesAndMaterialsTheIssueNames) {
+  const auto& lib = shipped();
+  const auto robots = lib.robotNames();
+  for (const std::string name : {"iiwa14", "pr2_left"}) {
+    EXPECT_NE(std::find(robots.begin(), robots.end(), name), robots.end()) << name;
+    EXPECT_NO_THROW(lib.scene(name + "_default")) << name;
+  }
+  const auto materials = lib.materialNames();
+  for (const std::string name : {"peas", "rice", "bbs", "pasta", "paper_clips", "coffee_powder", "water", "sauce"})
+    EXPECT_NE(std::find(materials.begin(), materials.end(), name), materials.end()) << name;
+}
+
+TEST(ModelLibrary, ContainersCoverThePapersVariety) {
+  std::vector<ContainerModel> sources, receivers;
+  for (auto& c : shipped().allContainers()) (c.role == ContainerRole::Source ? sources : receivers).push_back(c);
+  EXPECT_GE(sources.size(), 12u);
+  EXPECT_GE(receivers.size(), 3u);
+  int off_centre = 0, small_hole = 0;
+  double tallest_source = 0.0, tallest_receiver = 0.0;
+  for (const auto& c : sources) {
+    ASSERT_TRUE(c.graspable) << c.name;
+    EXPECT_LT(c.graspable->width, 0.10) << c.name << " is wider than the gripper opens";
+    if (mouthOffset(c) > 0.01) ++off_centre;        // forces a re-grasp (like B54, B56, B58)
+    if (c.inner.mouth_opening < 0.015) ++small_hole; // jam-prone (like B3, B4)
+    tallest_source = std::max(tallest_source, c.bounding_box.max().z());
+  }
+  for (const auto& c : receivers) tallest_receiver = std::max(tallest_receiver, c.bounding_box.max().z());
+  EXPECT_GE(off_centre, 3);
+  EXPECT_GE(small_hole, 2);
+  EXPECT_GT(tallest_source, tallest_receiver);
+  for (const std::string name : {"receiver_cup", "receiver_bowl", "receiver_plate", "receiver_bread"}) {
+    EXPECT_TRUE(std::any_of(receivers.begin(), receivers.end(), [&](const auto& c) { return c.name == name; })) << name;
+  }
+}
+
+TEST(ModelLibrary, UnknownNamesListTheKnownOnes) {
+  try {
+    shipped().container("no_such_cup");
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), "containers");
+    EXPECT_NE(std::string(e.what()).find("unknown name 'no_such_cup'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("receiver_bowl"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(shipped().robot("../robots/iiwa14"), InvalidArgument);
+  EXPECT_THROW(ModelLibrary("/no/such/dir"), InvalidArgument);
+}
+
+TEST(ModelLibrary, SceneCrossReferencesAreChecked) {
+  test::TempDir dir;
+  namespace fs = std::filesystem;
+  fs::copy(fs::path(DECANT_TEST_MODEL_DIR), dir.path(), fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  std::ifstream in(fs::path(dir.path()) / "scenes" / "iiwa14_default.yaml");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string original = buffer.str();
+  auto writeWith = [&](const std::string& from, const std::string& to) {
+    std::string text = original;
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    text.replace(pos, from.size(), to);
+    dir.write("scenes/bad.yaml", "name: bad" + text.substr(text.find('\n')));
+  };
+  const ModelLibrary lib(dir.path());
+  writeWith("material: rice", "material: gravel");
+  test::expectModelError([&] { lib.scene("bad"); }, "material", "unknown name 'gravel'", false);
+  writeWith("robot: iiwa14", "robot: pr2_left");
+  test::expectModelError([&] { lib.scene("bad"); }, "initial_joints", "arm joints", false);
+  const auto receiver = lib.scene("iiwa14_default").receiver.container;
+  const auto source = lib.scene("iiwa14_default").source.container;
+  writeWith("container: " + source, "container: " + receiver);
+  test::expectModelError([&] { lib.scene("bad"); }, "source.container", "is not a source container", false);
+}
+
+}  // namespace
+}  // namespace decant
