@@ -8,8 +8,7 @@ target_include_directories(decant_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant_bench
   PUBLIC decant::core
   PRIVATE decant::model decant::kinematics decant::collision decant::validation
-          orocos-kdl ${kdl_parser_LIBRARIES})
-target_include_directories(decant_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS})
+          decant_kdl)
 target_compile_options(decant_bench PRIVATE ${DECANT_WARNINGS})
 
 add_executable(decant_micro_benchmarks micro_benchmarks.cpp)

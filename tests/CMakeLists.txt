@@ -17,3 +17,15 @@ set(DECANT_TEST_LAYERS "core;model;kinematics;collision;validation;cli" CACHE ST
 foreach(layer IN LISTS DECANT_TEST_LAYERS)
   add_subdirectory(${layer})
 endforeach()
+
+# The installed package, used by a separate project (tests/cmake_consumer).
+if(DECANT_SANITIZE)
+  set(consumer_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
+endif()
+add_test(NAME cmake_consumer COMMAND ${CMAKE_COMMAND}
+  -DBUILD_DIR=${CMAKE_BINARY_DIR}
+  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/cmake_consumer
+  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cmake_consumer
+  "-DCXX_FLAGS=${consumer_flags}" "-DLINKER_FLAGS=${consumer_flags}"
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_consumer/run_consumer.cmake)
+set_tests_properties(cmake_consumer PROPERTIES TIMEOUT 600 ENVIRONMENT "DECANT_MODEL_DIR=")

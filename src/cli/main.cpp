@@ -1,1 +1,112 @@
-int main() { return 0; }
+// The `decant` command line: benchmarks and model tools. Planning and serving subcommands arrive
+// with the planners and service layers.
+
+#include "decant/core/error.hpp"
+#include "decant/model/model_error.hpp"
+#include "decant/model/model_library.hpp"
+
+#ifdef DECANT_WITH_BENCH
+#include "benches.hpp"
+#endif
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr int kExitUsage = 2;
+constexpr int kExitModelError = 3;
+
+void usage(std::ostream& out) {
+  out << "usage: decant <command> [options]\n"
+         "\n"
+         "commands:\n"
+#ifdef DECANT_WITH_BENCH
+         "  bench ik [--robot NAME|FILE.urdf] [--base LINK --tip LINK] [--samples N] [--seed S] [--quick] [--json FILE]\n"
+         "      inverse kinematics under the TRAC-IK protocol, decant beside KDL\n"
+         "  bench collision [--robot NAME] [--scene NAME] [--states N] [--seed S] [--quick] [--json FILE]\n"
+         "      full-state checks per second in the FCL and Bullet worlds, and their agreement\n"
+#endif
+         "  models list [--dir DIR]    list the robots, containers, materials and scenes\n"
+         "  models check [--dir DIR]   load and validate every model; exit 3 on the first bad one\n"
+         "  help                       this text\n"
+         "\n"
+         "Models come from $DECANT_MODEL_DIR, else the shipped models directory.\n";
+}
+
+std::string optionDir(const std::vector<std::string>& args) {
+  std::string dir;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--dir" && i + 1 < args.size()) {
+      dir = args[++i];
+    } else {
+      throw decant::InvalidArgument(args[i], "unknown option; known: --dir DIR");
+    }
+  }
+  return dir;
+}
+
+void printNames(std::ostream& out, const char* title, const std::vector<std::string>& names) {
+  out << title << " (" << names.size() << "):";
+  for (const auto& name : names) out << ' ' << name;
+  out << '\n';
+}
+
+int modelsCommand(const std::vector<std::string>& args) {
+  if (args.empty()) throw decant::InvalidArgument("models", "expects 'list' or 'check'");
+  const decant::ModelLibrary library(optionDir({args.begin() + 1, args.end()}));
+  if (args[0] == "list") {
+    std::cout << "models directory: " << library.directory() << '\n';
+    printNames(std::cout, "robots", library.robotNames());
+    printNames(std::cout, "containers", library.containerNames());
+    printNames(std::cout, "materials", library.materialNames());
+    printNames(std::cout, "scenes", library.sceneNames());
+    return 0;
+  }
+  if (args[0] == "check") {
+    std::size_t count = 0;
+    for (const auto& name : library.robotNames()) library.robot(name), ++count;
+    for (const auto& name : library.materialNames()) library.material(name), ++count;
+    count += library.allContainers().size();
+    for (const auto& name : library.sceneNames()) library.scene(name), ++count;
+    std::cout << "all " << count << " models in " << library.directory() << " are valid\n";
+    return 0;
+  }
+  throw decant::InvalidArgument("models", "unknown subcommand '" + args[0] + "'; expects 'list' or 'check'");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
+    usage(args.empty() ? std::cerr : std::cout);
+    return args.empty() ? kExitUsage : 0;
+  }
+  try {
+    const std::vector<std::string> rest(args.begin() + 1, args.end());
+#ifdef DECANT_WITH_BENCH
+    if (args[0] == "bench") {
+      if (rest.empty()) throw decant::InvalidArgument("bench", "expects 'ik' or 'collision'");
+      const std::vector<std::string> options(rest.begin() + 1, rest.end());
+      if (rest[0] == "ik") return decant::bench::runIkBench(options, std::cout);
+      if (rest[0] == "collision") return decant::bench::runCollisionBench(options, std::cout);
+      throw decant::InvalidArgument("bench", "unknown benchmark '" + rest[0] + "'; expects 'ik' or 'collision'");
+    }
+#endif
+    if (args[0] == "models") return modelsCommand(rest);
+    std::cerr << "decant: unknown command '" << args[0] << "'\n";
+    usage(std::cerr);
+    return kExitUsage;
+  } catch (const decant::ModelError& e) {
+    std::cerr << "decant: " << e.what() << '\n';
+    return kExitModelError;
+  } catch (const decant::InvalidArgument& e) {
+    std::cerr << "decant: " << e.what() << '\n';
+    return kExitUsage;
+  } catch (const decant::Error& e) {
+    std::cerr << "decant: " << e.what() << '\n';
+    return 1;
+  }
+}

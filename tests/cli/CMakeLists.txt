@@ -1,1 +1,22 @@
-# tests of the cli layer (filled in below)
+# The command line as a user runs it: exit codes and messages.
+add_test(NAME cli.models_check COMMAND decant models check --dir ${DECANT_SOURCE_MODEL_DIR})
+add_test(NAME cli.models_list COMMAND decant models list)
+set_tests_properties(cli.models_list PROPERTIES PASS_REGULAR_EXPRESSION "robots \\([0-9]+\\):.*iiwa14"
+  ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+add_test(NAME cli.unknown_command COMMAND decant frobnicate)
+set_tests_properties(cli.unknown_command PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.bad_models_dir COMMAND decant models check --dir /no/such/dir)
+set_tests_properties(cli.bad_models_dir PROPERTIES WILL_FAIL TRUE)
+if(DECANT_BUILD_BENCHMARKS)
+  add_test(NAME cli.bench_unknown_option COMMAND decant bench ik --frobnicate)
+  set_tests_properties(cli.bench_unknown_option PROPERTIES WILL_FAIL TRUE)
+  # Small end-to-end runs of both benchmarks; the full-size runs are `decant bench ...` themselves.
+  add_test(NAME cli.bench_ik_smoke COMMAND decant bench ik --robot iiwa14 --samples 200
+    --json ${CMAKE_CURRENT_BINARY_DIR}/bench_ik.json)
+  set_tests_properties(cli.bench_ik_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"solve_rate\""
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+  add_test(NAME cli.bench_collision_smoke COMMAND decant bench collision --states 300
+    --json ${CMAKE_CURRENT_BINARY_DIR}/bench_collision.json)
+  set_tests_properties(cli.bench_collision_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"agreement\""
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+endif()
