@@ -98,8 +98,10 @@ TEST(ModelLibrary, SceneCrossReferencesAreChecked) {
   const ModelLibrary lib(dir.path());
   writeWith("material: rice", "material: gravel");
   test::expectModelError([&] { lib.scene("bad"); }, "material", "unknown name 'gravel'", false);
-  writeWith("robot: iiwa14", "robot: pr2_left");
-  test::expectModelError([&] { lib.scene("bad"); }, "initial_joints", "arm joints", false);
+  writeWith("initial_joints: [", "initial_joints: [0.1, ");
+  test::expectModelError([&] { lib.scene("bad"); }, "initial_joints", "has 7 arm joints, got 8 values", false);
+  writeWith("initial_joints: [0", "initial_joints: [3.1");
+  test::expectModelError([&] { lib.scene("bad"); }, "initial_joints[0]", "outside the limits", false);
   const auto receiver = lib.scene("iiwa14_default").receiver.container;
   const auto source = lib.scene("iiwa14_default").source.container;
   writeWith("container: " + source, "container: " + receiver);
