@@ -1,1 +1,5 @@
-# tests of the kinematics layer (filled in below)
+# Tests of the kinematics layer. KDL (decant_kdl: orocos-kdl and kdl_parser, found by the root
+# CMakeLists) is an independent reference for FK and Jacobians here; it never enters a decant:: library.
+decant_test(decant_kinematics_test
+  SOURCES kinematic_model_test.cpp forward_kinematics_test.cpp inverse_kinematics_test.cpp joint_trajectory_test.cpp
+  LIBS decant::kinematics decant_kdl)
