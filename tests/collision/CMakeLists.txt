@@ -1,1 +1,5 @@
-# tests of the collision layer (filled in below)
+# tests of the collision layer: the allowed-collision matrix and the FCL world on hand-built scenes
+# with known answers, then the shipped iiwa14 default scene.
+decant_test(decant_collision_test
+  SOURCES allowed_collision_matrix_test.cpp collision_world_test.cpp
+  LIBS decant::collision)

@@ -5,6 +5,7 @@
 
 #include "decant/model/robot_model.hpp"
 
+#include <cstdint>
 #include <set>
 #include <string>
 #include <utility>
@@ -21,6 +22,9 @@ public:
   bool allowed(const std::string& a, const std::string& b) const;
   /// Removes every entry that names body.
   void removeBody(const std::string& body);
+  /// Changes on every modification, so that worlds caching pair lists notice edits made through
+  /// a reference kept from earlier.
+  std::uint64_t version() const noexcept { return version_; }
   /// Every allowed pair, each once with first < second.
   std::vector<std::pair<std::string, std::string>> pairs() const;
 
@@ -31,6 +35,7 @@ public:
 private:
   static std::pair<std::string, std::string> key(const std::string& a, const std::string& b);
   std::set<std::pair<std::string, std::string>> pairs_;
+  std::uint64_t version_ = 0;
 };
 
 }  // namespace decant
