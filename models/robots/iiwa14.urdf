@@ -9,11 +9,7 @@
 <robot name="iiwa14">
   <!-- base: mounting plate and base housing -->
   <link name="iiwa_link_0">
-    <inertial>
-      <origin xyz="-0.01 0 0.07" rpy="0 0 0"/>
-      <mass value="5"/>
-      <inertia ixx="0.0219" ixy="0" ixz="0" iyy="0.0219" iyz="0" izz="0.025"/>
-    </inertial>
+    <!-- no inertial: the root link is fixed to the world (KDL refuses a root inertia) -->
     <collision name="base">
       <origin xyz="0 0 0.075" rpy="0 0 0"/>
       <geometry><cylinder radius="0.1" length="0.15"/></geometry>

@@ -9,11 +9,7 @@
 <robot name="pr2_left">
   <!-- torso body between and behind the shoulders (clear of the arm links) -->
   <link name="torso_lift_link">
-    <inertial>
-      <origin xyz="-0.15 0 -0.25" rpy="0 0 0"/>
-      <mass value="36"/>
-      <inertia ixx="1.28" ixy="0" ixz="0" iyy="1.35" iyz="0" izz="0.473"/>
-    </inertial>
+    <!-- no inertial: the root link is fixed to the world (KDL refuses a root inertia) -->
     <collision name="torso">
       <origin xyz="-0.15 0 -0.25" rpy="0 0 0"/>
       <geometry><box size="0.3 0.26 0.6"/></geometry>

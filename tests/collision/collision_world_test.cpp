@@ -545,10 +545,6 @@ TEST(CollisionWorld, ErrorsNameTheArgument) {
 
 // --- the shipped models -------------------------------------------------------------------
 
-bool haveShippedScene() {
-  return std::filesystem::exists(std::string(DECANT_TEST_MODEL_DIR) + "/scenes/iiwa14_default.yaml");
-}
-
 struct ShippedScene {
   ModelLibrary library{DECANT_TEST_MODEL_DIR};
   SceneModel scene = library.scene("iiwa14_default");
@@ -560,7 +556,6 @@ struct ShippedScene {
 };
 
 TEST(CollisionWorldShipped, DefaultSceneStartIsFree) {
-  if (!haveShippedScene()) GTEST_SKIP() << "models/scenes/iiwa14_default.yaml not there yet";
   ShippedScene shipped;
   CollisionWorld world(shipped.model);
   world.addScene(shipped.scene, shipped.library);
@@ -573,7 +568,6 @@ TEST(CollisionWorldShipped, DefaultSceneStartIsFree) {
 }
 
 TEST(CollisionWorldShipped, ArmFoldedIntoTheTableHitsTheTable) {
-  if (!haveShippedScene()) GTEST_SKIP() << "models/scenes/iiwa14_default.yaml not there yet";
   ShippedScene shipped;
   CollisionWorld world(shipped.model);
   world.addScene(shipped.scene, shipped.library);

@@ -204,8 +204,9 @@ TEST(TipJacobian, RevoluteAndPrismaticColumnsByHand) {
   EXPECT_TRUE(data.jacobian.col(0).tail<3>().isApprox(Vec3::UnitZ(), 1e-14));
 }
 
+// Not built under AddressSanitizer, which owns malloc: the plain suite runs it.
+#if DECANT_COUNT_ALLOCATIONS
 TEST(ForwardKinematics, AllocatesNothingAfterConstruction) {
-  if (!DECANT_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   const KinematicModel model(test::shippedRobot("iiwa14"));
   KinematicData data(model);
   const Eigen::VectorXd q = model.midConfiguration();
@@ -222,6 +223,7 @@ TEST(ForwardKinematics, AllocatesNothingAfterConstruction) {
   EXPECT_GT(g_allocations.load(), probe);
   EXPECT_EQ(copy.size(), q.size());
 }
+#endif
 
 TEST(ForwardKinematics, RefusesAWrongSizedConfiguration) {
   const KinematicModel model(test::shippedRobot("iiwa14"));
