@@ -464,16 +464,12 @@ void CollisionWorld::addScene(const SceneModel& scene, const ModelLibrary& libra
   requireValidPose(scene.base_pose, "scene.base_pose");
   // Build every body first so a bad scene adds nothing.
   std::vector<Body> added;
-  const auto add = [&](const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose) {
+  for (const SceneObject& object : library.sceneObjects(scene)) {
     for (const Body& body : added) {
-      require(body.name != name, "scene", "object name '" + name + "' is used twice");
+      require(body.name != object.name, "scene", "object name '" + object.name + "' is used twice");
     }
-    added.push_back(impl_->makeStatic(name, shapes, pose, padding, 1.0));
-  };
-  add("table", scene.table.shapes, scene.table.pose);
-  add("receiver", library.container(scene.receiver.container).collision, scene.receiver.pose);
-  add("source", library.container(scene.source.container).collision, scene.source.pose);
-  for (const SceneObject& obstacle : scene.obstacles) add(obstacle.name, obstacle.shapes, obstacle.pose);
+    added.push_back(impl_->makeStatic(object.name, object.shapes, object.pose, padding, 1.0));
+  }
   for (Body& body : added) impl_->bodies.push_back(std::move(body));
   impl_->index_dirty = true;
   setBasePose(scene.base_pose);

@@ -91,6 +91,16 @@ SceneModel ModelLibrary::scene(const std::string& name) const {
   return scene;
 }
 
+std::vector<SceneObject> ModelLibrary::sceneObjects(const SceneModel& scene) const {
+  std::vector<SceneObject> objects;
+  objects.push_back(scene.table);
+  objects.back().name = "table";
+  objects.push_back({"receiver", scene.receiver.pose, container(scene.receiver.container).collision});
+  objects.push_back({"source", scene.source.pose, container(scene.source.container).collision});
+  objects.insert(objects.end(), scene.obstacles.begin(), scene.obstacles.end());
+  return objects;
+}
+
 std::vector<ContainerModel> ModelLibrary::allContainers() const {
   std::vector<ContainerModel> out;
   std::set<std::string> seen;

@@ -490,23 +490,14 @@ void ValidationWorld::setBasePose(const Pose& base_pose) {
 void ValidationWorld::addScene(const SceneModel& scene, const ModelLibrary& library, double padding) {
   requireValidPose(scene.base_pose, "scene.base_pose");
   require(std::isfinite(padding) && padding >= 0.0, "padding", "must be finite and >= 0");
-  struct Entry {
-    std::string name;
-    std::vector<CollisionShape> shapes;
-    Pose pose;
-  };
-  std::vector<Entry> entries;
-  entries.push_back({"table", scene.table.shapes, scene.table.pose});
-  entries.push_back({"receiver", library.container(scene.receiver.container).collision, scene.receiver.pose});
-  entries.push_back({"source", library.container(scene.source.container).collision, scene.source.pose});
-  for (const SceneObject& obstacle : scene.obstacles) entries.push_back({obstacle.name, obstacle.shapes, obstacle.pose});
+  const std::vector<SceneObject> objects = library.sceneObjects(scene);
   // Every name is checked first, so a bad scene adds nothing.
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    impl_->requireNewName(entries[i].name);
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    impl_->requireNewName(objects[i].name);
     for (std::size_t j = 0; j < i; ++j)
-      require(entries[i].name != entries[j].name, "scene", "object name '" + entries[i].name + "' is used twice");
+      require(objects[i].name != objects[j].name, "scene", "object name '" + objects[i].name + "' is used twice");
   }
-  for (const Entry& entry : entries) addObject(entry.name, entry.shapes, entry.pose, padding);
+  for (const SceneObject& object : objects) addObject(object.name, object.shapes, object.pose, padding);
   setBasePose(scene.base_pose);
 }
 

@@ -110,3 +110,22 @@ TEST(ModelLibrary, SceneCrossReferencesAreChecked) {
 
 }  // namespace
 }  // namespace decant
+
+namespace decant {
+namespace {
+
+TEST(ModelLibrary, SceneObjectsNameTheBodiesBothWorldsUse) {
+  const auto& lib = shipped();
+  const SceneModel scene = lib.scene("iiwa14_default");
+  const auto objects = lib.sceneObjects(scene);
+  ASSERT_EQ(objects.size(), 3 + scene.obstacles.size());
+  EXPECT_EQ(objects[0].name, "table");
+  EXPECT_EQ(objects[1].name, "receiver");
+  EXPECT_EQ(objects[2].name, "source");
+  EXPECT_EQ(objects[2].shapes.size(), lib.container(scene.source.container).collision.size());
+  EXPECT_TRUE(objects[2].pose.isApprox(scene.source.pose));
+  for (std::size_t i = 0; i < scene.obstacles.size(); ++i) EXPECT_EQ(objects[3 + i].name, scene.obstacles[i].name);
+}
+
+}  // namespace
+}  // namespace decant

@@ -36,6 +36,10 @@ public:
   MaterialModel material(const std::string& name) const;     ///< See robot().
   SceneModel scene(const std::string& name) const;           ///< See robot(); also checks its references.
 
+  /// The scene's static bodies as both collision worlds name them: "table", "receiver" and
+  /// "source" (their containers' collision shapes at their poses), then each obstacle.
+  std::vector<SceneObject> sceneObjects(const SceneModel& scene) const;
+
   /// Loads every model and returns all containers; throws ModelError on a duplicate name.
   std::vector<ContainerModel> allContainers() const;
 
