@@ -92,33 +92,6 @@ struct ShapePair {
   int body_b;
 };
 
-/// Tight world AABB of a primitive at `pose` (seed-free geometry: |R| h for boxes, the swept
-/// sphere for capsules, the rim circles for cylinders).
-Eigen::AlignedBox3d worldBox(const Shape& shape, const Pose& pose) {
-  const Vec3 centre = pose.translation();
-  Vec3 half = Vec3::Zero();
-  switch (shape.type) {
-    case Shape::Type::Box:
-      half = pose.linear().cwiseAbs() * (0.5 * shape.size);
-      break;
-    case Shape::Type::Sphere:
-      half.setConstant(shape.radius());
-      break;
-    case Shape::Type::Capsule:
-      half = pose.linear().col(2).cwiseAbs() * (0.5 * shape.length()) + Vec3::Constant(shape.radius());
-      break;
-    case Shape::Type::Cylinder: {
-      const Vec3 axis = pose.linear().col(2);
-      for (int i = 0; i < 3; ++i) {
-        half[i] = std::abs(axis[i]) * 0.5 * shape.length() +
-                  shape.radius() * std::sqrt(std::max(0.0, 1.0 - axis[i] * axis[i]));
-      }
-      break;
-    }
-  }
-  return {centre - half, centre + half};
-}
-
 /// True when every dimension the shape type uses is finite and positive (a capsule's length may be 0).
 bool hasValidSize(const Shape& shape) {
   if (!shape.size.allFinite()) return false;
@@ -177,7 +150,7 @@ void placeShapes(Body& body) {
     const Pose pose = body.world * instance.origin;
     instance.object->setTransform(pose);
     instance.object->computeAABB();
-    instance.box = worldBox(instance.shape, pose);
+    instance.box = instance.shape.boundingBox(pose);  // tight: swept sphere, rim circles, |R| h
   }
 }
 
