@@ -3,11 +3,14 @@
 add_library(decant_bench STATIC
   bench_common.cpp
   bench_ik.cpp
-  bench_collision.cpp)
+  bench_collision.cpp
+  bench_cmaes.cpp
+  bench_experience.cpp
+  bench_warmstart.cpp)
 target_include_directories(decant_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant_bench
   PUBLIC decant::core
-  PRIVATE decant::model decant::kinematics decant::collision decant::validation
+  PRIVATE decant::model decant::kinematics decant::collision decant::validation decant::learners
           decant_kdl)
 target_compile_options(decant_bench PRIVATE ${DECANT_WARNINGS})
 

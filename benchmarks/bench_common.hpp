@@ -45,6 +45,8 @@ public:
   /// Sets key to an integer.
   Json& set(const std::string& key, int value) { return set(key, static_cast<long long>(value)); }
   /// Sets key to an integer.
+  Json& set(const std::string& key, long value) { return set(key, static_cast<long long>(value)); }
+  /// Sets key to an integer.
   Json& set(const std::string& key, std::size_t value) { return set(key, static_cast<long long>(value)); }
   /// Sets key to a string (escaped).
   Json& set(const std::string& key, const std::string& value);

@@ -12,4 +12,11 @@ int runIkBench(const std::vector<std::string>& args, std::ostream& out);
 /// `decant bench collision ...`: FCL and Bullet full-state checks and their agreement; returns the exit code.
 int runCollisionBench(const std::vector<std::string>& args, std::ostream& out);
 
+/// `decant bench cmaes ...`: evaluations to f < 1e-8 on the standard test functions; returns the exit code.
+int runCmaesBench(const std::vector<std::string>& args, std::ostream& out);
+/// `decant bench experience ...`: warm-start search latency and poisoning overhead; returns the exit code.
+int runExperienceBench(const std::vector<std::string>& args, std::ostream& out);
+/// `decant bench warmstart ...`: evaluations to 95 % of the best score, cold versus warm; returns the exit code.
+int runWarmstartBench(const std::vector<std::string>& args, std::ostream& out);
+
 }  // namespace decant::bench

@@ -13,7 +13,10 @@ function(decant_test name)
 endfunction()
 
 # All layers by default; a subset (e.g. -DDECANT_TEST_LAYERS="core;model") speeds up work on one layer.
-set(DECANT_TEST_LAYERS "core;model;kinematics;collision;validation;cli" CACHE STRING "Layers whose tests are built")
+set(decant_all_test_layers core model kinematics collision validation learners cli)
+if(NOT DECANT_TEST_LAYERS)
+  set(DECANT_TEST_LAYERS ${decant_all_test_layers})
+endif()
 foreach(layer IN LISTS DECANT_TEST_LAYERS)
   add_subdirectory(${layer})
 endforeach()

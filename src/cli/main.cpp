@@ -27,6 +27,12 @@ void usage(std::ostream& out) {
          "      inverse kinematics under the TRAC-IK protocol, decant beside KDL\n"
          "  bench collision [--robot NAME] [--scene NAME] [--states N] [--seed S] [--quick] [--json FILE]\n"
          "      full-state checks per second in the FCL and Bullet worlds, and their agreement\n"
+         "  bench cmaes [--runs R] [--quick] [--json FILE]\n"
+         "      CMA-ES evaluations to f < 1e-8 on sphere, ellipsoid, Rosenbrock and Rastrigin\n"
+         "  bench experience [--entries N] [--quick] [--json FILE]\n"
+         "      experience-store warm-start search latency and poisoning overhead\n"
+         "  bench warmstart [--queries Q] [--quick] [--json FILE]\n"
+         "      evaluations to 95 % of the best score, cold versus warm-started from the store\n"
 #endif
          "  models list [--dir DIR]    list the robots, containers, materials and scenes\n"
          "  models check [--dir DIR]   load and validate every model; exit 3 on the first bad one\n"
@@ -88,11 +94,15 @@ int main(int argc, char** argv) {
     const std::vector<std::string> rest(args.begin() + 1, args.end());
 #ifdef DECANT_WITH_BENCH
     if (args[0] == "bench") {
-      if (rest.empty()) throw decant::InvalidArgument("bench", "expects 'ik' or 'collision'");
+      if (rest.empty()) throw decant::InvalidArgument("bench", "expects ik, collision, cmaes, experience or warmstart");
       const std::vector<std::string> options(rest.begin() + 1, rest.end());
       if (rest[0] == "ik") return decant::bench::runIkBench(options, std::cout);
       if (rest[0] == "collision") return decant::bench::runCollisionBench(options, std::cout);
-      throw decant::InvalidArgument("bench", "unknown benchmark '" + rest[0] + "'; expects 'ik' or 'collision'");
+      if (rest[0] == "cmaes") return decant::bench::runCmaesBench(options, std::cout);
+      if (rest[0] == "experience") return decant::bench::runExperienceBench(options, std::cout);
+      if (rest[0] == "warmstart") return decant::bench::runWarmstartBench(options, std::cout);
+      throw decant::InvalidArgument("bench", "unknown benchmark '" + rest[0] +
+                                                 "'; expects ik, collision, cmaes, experience or warmstart");
     }
 #endif
     if (args[0] == "models") return modelsCommand(rest);

@@ -20,3 +20,14 @@ if(DECANT_BUILD_BENCHMARKS)
   set_tests_properties(cli.bench_collision_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"agreement\""
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
 endif()
+if(DECANT_BUILD_BENCHMARKS)
+  # Quick end-to-end runs of the learners' benchmarks; each must print its JSON keys.
+  set(key_cmaes "\"median_evals\"")
+  set(key_experience "\"search_median_ms\"")
+  set(key_warmstart "\"warm_median_evals\"")
+  foreach(bench cmaes experience warmstart)
+    add_test(NAME cli.bench_${bench}_smoke COMMAND decant bench ${bench} --quick
+      --json ${CMAKE_CURRENT_BINARY_DIR}/bench_${bench}.json)
+    set_tests_properties(cli.bench_${bench}_smoke PROPERTIES PASS_REGULAR_EXPRESSION "${key_${bench}}" TIMEOUT 300)
+  endforeach()
+endif()

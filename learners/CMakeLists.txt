@@ -1,0 +1,15 @@
+decant_layer(learners
+  SOURCES
+    optimizer.cpp
+    cmaes.cpp
+    online_parameter_learner.cpp
+    nlopt_search.cpp
+    skill_selection.cpp
+    poisoning.cpp
+    experience_store.cpp
+    feature_index.cpp
+    json_text.cpp
+    optimizer_stack.cpp
+    synthetic_problem.cpp
+  PUBLIC_DEPS decant::core Eigen3::Eigen
+  PRIVATE_DEPS NLopt::nlopt_cxx SQLite::SQLite3 yaml-cpp)

@@ -1,0 +1,988 @@
+#include "decant/learners/cmaes.hpp"
+
+#include "decant/core/error.hpp"
+#include "decant/core/random.hpp"
+#include "decant/core/stopwatch.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <system_error>
+#include <utility>
+
+namespace decant {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// --- Strategy-parameter constants (Hansen 2016, Table 1; pycma where the issue says so) ---
+/// lambda = 4 + floor(3 ln n) (Hansen 2016, Table 1).
+constexpr int kLambdaBase = 4;
+constexpr double kLambdaLogFactor = 3.0;
+/// alpha_cov of c_1 and c_mu (Hansen 2016, Table 1).
+constexpr double kAlphaCov = 2.0;
+/// The "+1.3" in c_1's denominator (Hansen 2016, Table 1).
+constexpr double kC1DimensionOffset = 1.3;
+/// c_1 is scaled by min(1, lambda / 6) (pycma's CMA_rankone scaling; the issue's test values).
+constexpr double kC1LambdaScale = 6.0;
+/// pycma's rank-mu offset: c_mu uses (0.25 + mu_eff + 1/mu_eff - 2) (the issue's test values).
+constexpr double kRankMuOffset = 0.25;
+/// c_sigma = (mu_eff + 2) / (n + mu_eff + 3): pycma's choice; Hansen 2016, Table 1 has + 5 instead.
+/// The issue fixes the test values to pycma's, so that is the default here.
+constexpr double kCSigmaOffset = 3.0;
+/// Eigendecomposition every max(1, floor(1 / (kEigenLag n (c_1 + c_mu)))) generations (Hansen 2016, App. B.2).
+constexpr double kEigenLag = 10.0;
+
+// --- Update constants ---
+/// The h_sigma threshold 1.4 + 2 / (n + 1) (Hansen 2016, the h_sigma of eq. (45)).
+constexpr double kHSigmaBase = 1.4;
+constexpr double kHSigmaDimension = 2.0;
+/// Largest log step-size change per generation (exp(min(1, ...)), pycma's bound on eq. (44)).
+constexpr double kMaxLogSigmaStep = 1.0;
+/// Flat fitness (Hansen 2016, App. B.4; the constants are pycma's practice): when the best and the
+/// ceil(0.7 lambda)-th values are equal, sigma is multiplied by exp(0.2 + c_sigma / d_sigma).
+constexpr double kFlatFitnessQuantile = 0.7;
+constexpr double kFlatFitnessExponent = 0.2;
+/// Smallest eigenvalue kept, relative to the largest, so that round-off cannot make C indefinite.
+constexpr double kMinRelativeEigenvalue = 1e-20;
+
+// --- Stop-criterion constants (Hansen 2016, App. B.3) ---
+/// TolFun compares the last 10 + ceil(30 n / lambda) generations' best values.
+constexpr int kTolFunBaseGenerations = 10;
+constexpr double kHistoryDimensionFactor = 30.0;
+/// TolStagnation: at least 120 + 30 n / lambda, at most 20000 generations, the last 20 %;
+/// compares the medians of the oldest and newest 30 % of the window.
+constexpr int kStagnationMinGenerations = 120;
+constexpr std::size_t kStagnationMaxGenerations = 20000;
+constexpr double kStagnationFraction = 0.2;
+constexpr double kStagnationPart = 0.3;
+/// NoEffectAxis adds 0.1 sigma sqrt(d_i) b_i; NoEffectCoord adds 0.2 sigma sqrt(c_ii).
+constexpr double kNoEffectAxisStep = 0.1;
+constexpr double kNoEffectCoordStep = 0.2;
+
+// --- Boundary transform (pycma's linear-quadratic transform) ---
+/// The quadratic margin is min((ub - lb) / 2, (1 + |bound|) * kMarginFraction).
+constexpr double kMarginFraction = 1.0 / 20.0;
+
+// --- Restarts ---
+/// BIPOP's small-population sigma: sigma0 * 10^(-2 U) (Hansen 2009).
+constexpr double kBipopSigmaExponent = -2.0;
+/// BIPOP's small-population run is limited to this fraction of the last large run's evaluations (Hansen 2009).
+constexpr double kBipopSmallBudgetFraction = 0.5;
+/// Child stream of the request seed that draws BIPOP's random regime parameters.
+constexpr std::uint64_t kBipopStreamId = 0xB1B0Bull;
+
+constexpr const char* kJsonFormat = "decant.cmaes";
+constexpr int kJsonVersion = 1;
+
+// ---------------------------------------------------------------------------------------------
+// JSON writing: shortest round-trip numbers (std::to_chars), so a restored state is bit-identical.
+
+void appendNumber(std::string& out, double value) {
+  if (std::isnan(value)) {
+    out += "\"nan\"";
+    return;
+  }
+  if (std::isinf(value)) {
+    out += value > 0 ? "\"inf\"" : "\"-inf\"";
+    return;
+  }
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  out.append(buffer, end);
+}
+
+void appendVector(std::string& out, const Eigen::VectorXd& v) {
+  out += '[';
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (i) out += ',';
+    appendNumber(out, v[i]);
+  }
+  out += ']';
+}
+
+void appendMatrix(std::string& out, const Eigen::MatrixXd& m) {  // row-major, flat
+  out += '[';
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c) {
+      if (r || c) out += ',';
+      appendNumber(out, m(r, c));
+    }
+  out += ']';
+}
+
+template <typename Range>
+void appendSeries(std::string& out, const Range& values) {
+  out += '[';
+  bool first = true;
+  for (double v : values) {
+    if (!first) out += ',';
+    first = false;
+    appendNumber(out, v);
+  }
+  out += ']';
+}
+
+void key(std::string& out, const char* name) {
+  out += ",\"";
+  out += name;
+  out += "\":";
+}
+
+// JSON reading through yaml-cpp (JSON is YAML 1.2); numbers are parsed with std::from_chars.
+
+YAML::Node field(const YAML::Node& node, const char* name) {
+  const YAML::Node value = node[name];
+  if (!value) throw Error(std::string("cmaes state: missing field '") + name + "'");
+  return value;
+}
+
+double readNumber(const YAML::Node& node, const char* name) {
+  if (!node.IsScalar()) throw Error(std::string("cmaes state: field '") + name + "' is not a number");
+  const std::string& text = node.Scalar();
+  if (text == "inf") return kInf;
+  if (text == "-inf") return -kInf;
+  if (text == "nan") return std::numeric_limits<double>::quiet_NaN();
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size())
+    throw Error(std::string("cmaes state: field '") + name + "' is not a number: '" + text + "'");
+  return value;
+}
+
+template <typename Integer>
+Integer readInteger(const YAML::Node& node, const char* name) {
+  if (!node.IsScalar()) throw Error(std::string("cmaes state: field '") + name + "' is not an integer");
+  const std::string& text = node.Scalar();
+  Integer value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size())
+    throw Error(std::string("cmaes state: field '") + name + "' is not an integer: '" + text + "'");
+  return value;
+}
+
+bool readBool(const YAML::Node& node, const char* name) {
+  if (!node.IsScalar() || (node.Scalar() != "true" && node.Scalar() != "false"))
+    throw Error(std::string("cmaes state: field '") + name + "' is not a boolean");
+  return node.Scalar() == "true";
+}
+
+Eigen::VectorXd readVector(const YAML::Node& node, const char* name, Eigen::Index expected = -1) {
+  if (!node.IsSequence()) throw Error(std::string("cmaes state: field '") + name + "' is not an array");
+  Eigen::VectorXd v(static_cast<Eigen::Index>(node.size()));
+  for (std::size_t i = 0; i < node.size(); ++i) v[static_cast<Eigen::Index>(i)] = readNumber(node[i], name);
+  if (expected >= 0 && v.size() != expected)
+    throw Error(std::string("cmaes state: field '") + name + "' has " + std::to_string(v.size()) +
+                " values, expected " + std::to_string(expected));
+  return v;
+}
+
+Eigen::MatrixXd readMatrix(const YAML::Node& node, const char* name, Eigen::Index n) {
+  const Eigen::VectorXd flat = readVector(node, name, n * n);
+  Eigen::MatrixXd m(n, n);
+  for (Eigen::Index r = 0; r < n; ++r)
+    for (Eigen::Index c = 0; c < n; ++c) m(r, c) = flat[r * n + c];
+  return m;
+}
+
+std::deque<double> readSeries(const YAML::Node& node, const char* name) {
+  const Eigen::VectorXd v = readVector(node, name);
+  return std::deque<double>(v.data(), v.data() + v.size());
+}
+
+StopReason stopReasonFromString(const std::string& text) {
+  for (StopReason r : {StopReason::EvaluationBudget, StopReason::Deadline, StopReason::TargetReached,
+                       StopReason::TolFun, StopReason::TolX, StopReason::Stagnation,
+                       StopReason::ConditionNumber, StopReason::Converged, StopReason::Cancelled,
+                       StopReason::RoundoffLimited})
+    if (text == toString(r)) return r;
+  throw Error("cmaes state: unknown stop reason '" + text + "'");
+}
+
+RestartStrategy restartFromString(const std::string& text) {
+  for (RestartStrategy s : {RestartStrategy::None, RestartStrategy::Ipop, RestartStrategy::Bipop})
+    if (text == toString(s)) return s;
+  throw Error("cmaes state: unknown restart strategy '" + text + "'");
+}
+
+/// Median of a window of values (copied).
+double medianOf(std::vector<double> values) {
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+void requireOptions(const CmaesOptions& o) {
+  require(o.lambda == 0 || o.lambda >= 2, "options.lambda", "must be 0 (default) or >= 2");
+  require(o.max_restarts >= 0, "options.max_restarts", "must be >= 0");
+  require(std::isfinite(o.population_increase) && o.population_increase > 1.0, "options.population_increase",
+          "must be finite and > 1");
+  require(std::isfinite(o.tolfun) && o.tolfun >= 0.0, "options.tolfun", "must be finite and >= 0");
+  require(std::isfinite(o.tolx) && o.tolx >= 0.0, "options.tolx", "must be finite and >= 0");
+  require(std::isfinite(o.max_condition) && o.max_condition >= 0.0, "options.max_condition", "must be finite and >= 0");
+  require(std::isfinite(o.tolx_up) && o.tolx_up >= 0.0, "options.tolx_up", "must be finite and >= 0");
+  require(std::isfinite(o.max_std_box_fraction) && o.max_std_box_fraction >= 0.0, "options.max_std_box_fraction",
+          "must be finite and >= 0");
+  require(std::isfinite(o.target_restart_ratio) && o.target_restart_ratio >= 0.0 && o.target_restart_ratio < 1.0,
+          "options.target_restart_ratio", "must be in [0, 1)");
+}
+
+}  // namespace
+
+const char* toString(RestartStrategy strategy) {
+  switch (strategy) {
+    case RestartStrategy::None: return "none";
+    case RestartStrategy::Ipop: return "ipop";
+    case RestartStrategy::Bipop: return "bipop";
+  }
+  return "unknown";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Strategy parameters
+
+int CmaesParameters::defaultLambda(int n) {
+  require(n >= 1, "n", "must be >= 1");
+  return kLambdaBase + static_cast<int>(std::floor(kLambdaLogFactor * std::log(static_cast<double>(n))));
+}
+
+CmaesParameters CmaesParameters::defaults(int n, int lambda, bool active) {
+  require(n >= 1, "n", "must be >= 1");
+  require(lambda == 0 || lambda >= 2, "lambda", "must be 0 (default) or >= 2");
+  CmaesParameters p;
+  p.n = n;
+  p.lambda = lambda > 0 ? lambda : defaultLambda(n);
+  p.mu = p.lambda / 2;
+  p.active = active;
+  const double dn = n;
+
+  // Raw weights w'_i = ln((lambda + 1) / 2) - ln i, i = 1..lambda (Hansen 2016, Table 1).
+  Eigen::VectorXd raw(p.lambda);
+  for (int i = 0; i < p.lambda; ++i) raw[i] = std::log((p.lambda + 1) / 2.0) - std::log(i + 1.0);
+  const Eigen::VectorXd positive = raw.head(p.mu);
+  const Eigen::VectorXd negative = raw.tail(p.lambda - p.mu);
+  p.mu_eff = positive.sum() * positive.sum() / positive.squaredNorm();
+  p.mu_eff_minus = negative.squaredNorm() > 0.0 ? negative.sum() * negative.sum() / negative.squaredNorm() : 0.0;
+
+  // Learning rates (Hansen 2016, Table 1; pycma's c_sigma, c_1 and c_mu variants).
+  p.c_sigma = (p.mu_eff + 2.0) / (dn + p.mu_eff + kCSigmaOffset);
+  p.d_sigma = 1.0 + 2.0 * std::max(0.0, std::sqrt((p.mu_eff - 1.0) / (dn + 1.0)) - 1.0) + p.c_sigma;
+  p.c_c = (4.0 + p.mu_eff / dn) / (dn + 4.0 + 2.0 * p.mu_eff / dn);
+  p.c_1 = kAlphaCov * std::min(1.0, p.lambda / kC1LambdaScale) /
+          ((dn + kC1DimensionOffset) * (dn + kC1DimensionOffset) + p.mu_eff);
+  p.c_mu = std::min(1.0 - p.c_1, kAlphaCov * (kRankMuOffset + p.mu_eff + 1.0 / p.mu_eff - 2.0) /
+                                     ((dn + 2.0) * (dn + 2.0) + kAlphaCov * p.mu_eff / 2.0));
+  p.chi_n = std::sqrt(dn) * (1.0 - 1.0 / (4.0 * dn) + 1.0 / (21.0 * dn * dn));
+
+  // Positive weights sum to 1; negative ones (active) are scaled to
+  // min(alpha_mu^-, alpha_mueff^-, alpha_posdef^-) / sum |w'^-| (Hansen 2016, Table 1).
+  p.weights = Eigen::VectorXd::Zero(p.lambda);
+  p.weights.head(p.mu) = positive / positive.sum();
+  const double negative_mass = -negative.sum();
+  if (active && negative_mass > 0.0) {
+    const double alpha_mu = 1.0 + p.c_1 / p.c_mu;
+    const double alpha_mueff = 1.0 + 2.0 * p.mu_eff_minus / (p.mu_eff + 2.0);
+    const double alpha_posdef = (1.0 - p.c_1 - p.c_mu) / (dn * p.c_mu);
+    const double scale = std::min({alpha_mu, alpha_mueff, alpha_posdef}) / negative_mass;
+    p.weights.tail(p.lambda - p.mu) = scale * negative;
+  }
+  p.eigen_interval = std::max(1, static_cast<int>(std::floor(1.0 / (kEigenLag * dn * (p.c_1 + p.c_mu)))));
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Boundary transform
+
+BoundaryTransform::BoundaryTransform(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
+  require(lower.size() == upper.size(), "upper", "must have as many values as lower");
+  const Eigen::Index n = lower.size();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    require(!std::isnan(lower[i]) && !std::isnan(upper[i]), "lower", "entry " + std::to_string(i) + " is NaN");
+    require(lower[i] < upper[i], "upper", "entry " + std::to_string(i) + " must exceed the lower bound");
+    bounded_ = bounded_ || std::isfinite(lower[i]) || std::isfinite(upper[i]);
+  }
+  if (!bounded_) return;
+  lower_ = lower;
+  upper_ = upper;
+  margin_lower_.resize(n);
+  margin_upper_.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double half_range = (upper[i] - lower[i]) / 2.0;  // +inf when a side is open
+    margin_lower_[i] = std::isfinite(lower[i]) ? std::min(half_range, (1.0 + std::abs(lower[i])) * kMarginFraction) : 0.0;
+    margin_upper_[i] = std::isfinite(upper[i]) ? std::min(half_range, (1.0 + std::abs(upper[i])) * kMarginFraction) : 0.0;
+  }
+}
+
+double BoundaryTransform::toBox(double x, Eigen::Index i) const {
+  const double lb = lower_[i], ub = upper_[i], al = margin_lower_[i], au = margin_upper_[i];
+  const bool has_lower = std::isfinite(lb), has_upper = std::isfinite(ub);
+  if (!has_lower && !has_upper) return x;
+  // Fold x into the unfolded interval [lb - al, ub + au]: periodic with period 2 (ub - lb + al + au)
+  // when both bounds are finite, a mirror at the open side's finite bound otherwise.
+  if (has_lower && has_upper) {
+    const double start = lb - al;
+    const double length = ub - lb + al + au;
+    double t = std::fmod(x - start, 2.0 * length);
+    if (t < 0.0) t += 2.0 * length;
+    if (t > length) t = 2.0 * length - t;
+    x = start + t;
+  } else if (has_lower) {
+    if (x < lb - al) x = 2.0 * (lb - al) - x;
+  } else {
+    if (x > ub + au) x = 2.0 * (ub + au) - x;
+  }
+  // Quadratic margins: y = lb + (x - (lb - al))^2 / (4 al) meets the identity at lb + al with slope 1.
+  double y = x;
+  if (has_lower && x < lb + al) y = lb + (x - (lb - al)) * (x - (lb - al)) / (4.0 * al);
+  else if (has_upper && x > ub - au) y = ub - (x - (ub + au)) * (x - (ub + au)) / (4.0 * au);
+  return std::clamp(y, lb, ub);
+}
+
+double BoundaryTransform::toInternal(double y, Eigen::Index i) const {
+  const double lb = lower_[i], ub = upper_[i], al = margin_lower_[i], au = margin_upper_[i];
+  if (std::isfinite(lb) && y < lb + al) return lb - al + 2.0 * std::sqrt(al * std::max(0.0, y - lb));
+  if (std::isfinite(ub) && y > ub - au) return ub + au - 2.0 * std::sqrt(au * std::max(0.0, ub - y));
+  return y;
+}
+
+Eigen::VectorXd BoundaryTransform::toBox(const Eigen::VectorXd& internal) const {
+  if (!bounded_) return internal;
+  require(internal.size() == lower_.size(), "internal", "size differs from the bounds");
+  Eigen::VectorXd y(internal.size());
+  for (Eigen::Index i = 0; i < internal.size(); ++i) y[i] = toBox(internal[i], i);
+  return y;
+}
+
+Eigen::VectorXd BoundaryTransform::toInternal(const Eigen::VectorXd& x) const {
+  if (!bounded_) return x;
+  require(x.size() == lower_.size(), "x", "size differs from the bounds");
+  Eigen::VectorXd internal(x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) internal[i] = toInternal(std::clamp(x[i], lower_[i], upper_[i]), i);
+  return internal;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Ask/tell CMA-ES
+
+Cmaes::Cmaes(const Eigen::VectorXd& x0, const Eigen::VectorXd& sigma0, const Eigen::VectorXd& lower,
+             const Eigen::VectorXd& upper, const CmaesOptions& options, std::uint64_t seed)
+    : options_(options), seed_(seed), root_(seed) {
+  const Eigen::Index n = x0.size();
+  require(n > 0, "x0", "must not be empty");
+  require(x0.allFinite(), "x0", "must be finite");
+  require(sigma0.size() == n, "sigma0", "has " + std::to_string(sigma0.size()) + " values, x0 has " + std::to_string(n));
+  for (Eigen::Index i = 0; i < n; ++i)
+    require(std::isfinite(sigma0[i]) && sigma0[i] > 0.0, "sigma0", "entry " + std::to_string(i) + " must be finite and > 0");
+  const bool bounded = lower.size() > 0 || upper.size() > 0;
+  if (bounded) {
+    require(lower.size() == n, "lower", "must have as many values as x0 (or both bounds be empty)");
+    require(upper.size() == n, "upper", "must have as many values as x0 (or both bounds be empty)");
+    for (Eigen::Index i = 0; i < n; ++i)
+      require(x0[i] >= lower[i] && x0[i] <= upper[i], "x0", "entry " + std::to_string(i) + " lies outside the bounds");
+    transform_ = BoundaryTransform(lower, upper);
+  }
+  requireOptions(options);
+
+  params_ = CmaesParameters::defaults(static_cast<int>(n), options.lambda, options.active);
+  mean_ = transform_.toInternal(x0);
+  sigma_ = sigma0.maxCoeff();
+  sigma0_ = sigma_;
+  D_ = sigma0 / sigma_;
+  C_ = D_.array().square().matrix().asDiagonal();
+  B_ = Eigen::MatrixXd::Identity(n, n);
+  initial_spread_ = sigma_ * D_.maxCoeff();
+  pc_ = Eigen::VectorXd::Zero(n);
+  ps_ = Eigen::VectorXd::Zero(n);
+  startGenerationStream();
+}
+
+void Cmaes::startGenerationStream() {
+  stream_ = root_.child(static_cast<std::uint64_t>(generation_));
+  draws_ = 0;
+}
+
+double Cmaes::nextNormal() {
+  ++draws_;
+  return stream_.normal();
+}
+
+Eigen::VectorXd Cmaes::mean() const { return transform_.toBox(mean_); }
+
+Eigen::VectorXd Cmaes::standardDeviations() const { return sigma_ * C_.diagonal().cwiseSqrt(); }
+
+Eigen::VectorXd Cmaes::ask() {
+  // Hansen 2016, eqs. (38)-(40): z ~ N(0, I), y = B D z, x = m + sigma y; then into the box.
+  Candidate c;
+  c.z.resize(params_.n);
+  for (int i = 0; i < params_.n; ++i) c.z[i] = nextNormal();
+  c.y.noalias() = B_ * D_.cwiseProduct(c.z);
+  c.x = transform_.toBox(mean_ + sigma_ * c.y);
+  ++asked_;
+  pending_.push_back(std::move(c));
+  return pending_.back().x;
+}
+
+void Cmaes::tell(const Eigen::VectorXd& x, const Evaluation& evaluation) {
+  // Newest first: the one-call loop tells what it just asked.
+  auto it = std::find_if(pending_.rbegin(), pending_.rend(), [&](const Candidate& c) { return c.x == x; });
+  require(it != pending_.rend(), "x",
+          "was not returned by ask() in the current generation, or was told already");
+  Candidate c = std::move(*it);
+  pending_.erase(std::next(it).base());
+  ++told_;
+  if (!evaluation.valid || !std::isfinite(evaluation.value)) return;  // dropped (REFERENCE §1)
+  ++told_valid_;
+  if (evaluation.value < best_value_) {
+    best_value_ = evaluation.value;
+    best_x_ = c.x;
+  }
+  collected_.push_back(Told{std::move(c.z), std::move(c.y), evaluation.value, told_});
+  if (static_cast<int>(collected_.size()) == params_.lambda) update();
+}
+
+void Cmaes::update() {
+  const CmaesParameters& p = params_;
+  const int n = p.n;
+  std::sort(collected_.begin(), collected_.end(), [](const Told& a, const Told& b) {
+    return a.value < b.value || (a.value == b.value && a.order < b.order);
+  });
+
+  // Recombination (Hansen 2016, eqs. (41)-(42)).
+  Eigen::VectorXd y_w = Eigen::VectorXd::Zero(n), z_w = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < p.mu; ++i) {
+    y_w.noalias() += p.weights[i] * collected_[static_cast<std::size_t>(i)].y;
+    z_w.noalias() += p.weights[i] * collected_[static_cast<std::size_t>(i)].z;
+  }
+  mean_.noalias() += p.c_m * sigma_ * y_w;
+
+  // Step-size path (eq. (43)); C^(-1/2) y_w = B D^-1 B^T B D z_w = B z_w.
+  ps_ = (1.0 - p.c_sigma) * ps_ + std::sqrt(p.c_sigma * (2.0 - p.c_sigma) * p.mu_eff) * (B_ * z_w);
+  ++generation_;
+  const double ps_norm = ps_.norm();
+  const double ps_normalised =
+      ps_norm / std::sqrt(1.0 - std::pow(1.0 - p.c_sigma, 2.0 * static_cast<double>(generation_)));
+  const bool h_sigma = ps_normalised < (kHSigmaBase + kHSigmaDimension / (n + 1.0)) * p.chi_n;
+
+  // Covariance path (eq. (45)) and covariance (eqs. (46)-(47)).
+  pc_ = (1.0 - p.c_c) * pc_;
+  if (h_sigma) pc_.noalias() += std::sqrt(p.c_c * (2.0 - p.c_c) * p.mu_eff) * y_w;
+  const double delta_h = h_sigma ? 0.0 : p.c_c * (2.0 - p.c_c);
+  const int used = p.active ? p.lambda : p.mu;
+  Eigen::MatrixXd Y(n, used);
+  Eigen::VectorXd w_o(used);
+  for (int i = 0; i < used; ++i) {
+    const Told& t = collected_[static_cast<std::size_t>(i)];
+    Y.col(i) = t.y;
+    // w°_i = w_i * n / ||C^(-1/2) y_i||^2 for negative weights, ||C^(-1/2) y_i|| = ||z_i|| (eq. (46)).
+    const double z2 = t.z.squaredNorm();
+    w_o[i] = p.weights[i] >= 0.0 ? p.weights[i] : (z2 > 0.0 ? p.weights[i] * n / z2 : 0.0);
+  }
+  const double decay = 1.0 + p.c_1 * delta_h - p.c_1 - p.c_mu * p.weights.sum();
+  C_ *= decay;
+  C_.noalias() += p.c_1 * pc_ * pc_.transpose();
+  C_.noalias() += p.c_mu * (Y * w_o.asDiagonal() * Y.transpose());
+
+  // Step size (eq. (44)), bounded by exp(1) per generation, and the flat-fitness escape.
+  sigma_ *= std::exp(std::min(kMaxLogSigmaStep, p.c_sigma / p.d_sigma * (ps_norm / p.chi_n - 1.0)));
+  std::vector<double> values(collected_.size());
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = collected_[i].value;
+  const auto flat_index = static_cast<std::size_t>(std::ceil(kFlatFitnessQuantile * p.lambda)) - 1;
+  if (values[0] == values[std::min(flat_index, values.size() - 1)])
+    sigma_ *= std::exp(kFlatFitnessExponent + p.c_sigma / p.d_sigma);
+  // Optional cap of each bounded coordinate's std at a fraction of its box width.
+  if (options_.max_std_box_fraction > 0.0 && transform_.bounded()) {
+    for (int i = 0; i < n; ++i) {
+      const double width = transform_.upper()[i] - transform_.lower()[i];
+      if (std::isfinite(width) && C_(i, i) > 0.0)
+        sigma_ = std::min(sigma_, options_.max_std_box_fraction * width / std::sqrt(C_(i, i)));
+    }
+  }
+
+  last_low_ = values.front();
+  last_high_ = values.back();
+  best_history_.push_back(values.front());
+  median_history_.push_back(values[values.size() / 2]);
+  if (best_history_.size() > kStagnationMaxGenerations) {
+    best_history_.pop_front();
+    median_history_.pop_front();
+  }
+
+  if (generation_ - eigen_generation_ >= p.eigen_interval) decompose();
+  collected_.clear();
+  pending_.clear();
+  checkStop();
+  startGenerationStream();
+}
+
+void Cmaes::decompose() {
+  // Hansen 2016, App. B.2: C = B D^2 B^T, done lazily; the upper triangle is authoritative.
+  C_ = C_.selfadjointView<Eigen::Upper>();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(C_);
+  eigen_generation_ = generation_;
+  if (solver.info() != Eigen::Success || !solver.eigenvalues().allFinite()) {
+    if (!stop_) stop_ = StopReason::ConditionNumber;
+    return;
+  }
+  Eigen::VectorXd eigenvalues = solver.eigenvalues();
+  const double floor = std::max(eigenvalues.maxCoeff(), 0.0) * kMinRelativeEigenvalue;
+  if (!(eigenvalues.minCoeff() > floor)) {
+    // Round-off made C (nearly) singular or indefinite: lift the small eigenvalues and rebuild C.
+    eigenvalues = eigenvalues.cwiseMax(floor > 0.0 ? floor : std::numeric_limits<double>::min());
+    C_ = solver.eigenvectors() * eigenvalues.asDiagonal() * solver.eigenvectors().transpose();
+  }
+  D_ = eigenvalues.cwiseSqrt();
+  B_ = solver.eigenvectors();
+}
+
+bool Cmaes::stagnated() const {
+  // Hansen 2016, App. B.3 TolStagnation: over the last 20 % of the generations (at least
+  // 120 + 30 n / lambda, at most 20000), the median of the newest 30 % of both the best and the
+  // median values is not better than the median of the oldest 30 %.
+  const auto min_window = static_cast<std::size_t>(
+      kStagnationMinGenerations + std::ceil(kHistoryDimensionFactor * params_.n / params_.lambda));
+  const std::size_t available = best_history_.size();
+  if (available < min_window) return false;
+  const auto wanted = static_cast<std::size_t>(std::ceil(kStagnationFraction * static_cast<double>(generation_)));
+  const std::size_t window = std::min({available, kStagnationMaxGenerations, std::max(min_window, wanted)});
+  // Longer windows are checked less often, keeping the cost per generation bounded.
+  const long stride = static_cast<long>(std::max<std::size_t>(1, window / min_window));
+  if (generation_ % stride != 0) return false;
+  const auto part = static_cast<std::size_t>(std::ceil(kStagnationPart * static_cast<double>(window)));
+  auto newer_not_better = [&](const std::deque<double>& history) {
+    const auto begin = history.end() - static_cast<std::ptrdiff_t>(window);
+    const double oldest = medianOf(std::vector<double>(begin, begin + static_cast<std::ptrdiff_t>(part)));
+    const double newest = medianOf(std::vector<double>(history.end() - static_cast<std::ptrdiff_t>(part), history.end()));
+    return newest >= oldest;
+  };
+  return newer_not_better(best_history_) && newer_not_better(median_history_);
+}
+
+double Cmaes::recentValueRange() const {
+  const auto generations = static_cast<std::size_t>(
+      kTolFunBaseGenerations + std::ceil(kHistoryDimensionFactor * params_.n / params_.lambda));
+  if (generation_ == 0 || best_history_.size() < generations) return kInf;
+  double lo = last_low_, hi = last_high_;
+  for (auto it = best_history_.end() - static_cast<std::ptrdiff_t>(generations); it != best_history_.end(); ++it) {
+    lo = std::min(lo, *it);
+    hi = std::max(hi, *it);
+  }
+  return hi - lo;
+}
+
+void Cmaes::checkStop() {
+  if (stop_) return;
+  const CmaesParameters& p = params_;
+  const Eigen::VectorXd diag = C_.diagonal();
+  // ConditionCov: cond(C) = (max d / min d)^2.
+  const double d_max = D_.maxCoeff(), d_min = D_.minCoeff();
+  if (options_.max_condition > 0.0 && (d_min <= 0.0 || (d_max / d_min) * (d_max / d_min) > options_.max_condition)) {
+    stop_ = StopReason::ConditionNumber;
+    return;
+  }
+  // TolFun: the range of the recent generations' best values and of this generation's values.
+  if (options_.tolfun > 0.0 && recentValueRange() < options_.tolfun) {
+    stop_ = StopReason::TolFun;
+    return;
+  }
+  // TolX: every sigma * sqrt(c_ii) and sigma * |p_c,i| below tolx.
+  if (options_.tolx > 0.0 && (sigma_ * diag.cwiseSqrt().array() < options_.tolx).all() &&
+      (sigma_ * pc_.cwiseAbs().array() < options_.tolx).all()) {
+    stop_ = StopReason::TolX;
+    return;
+  }
+  // NoEffectAxis / NoEffectCoord (reported as TolX: the steps no longer change the mean).
+  const int axis = static_cast<int>(generation_ % p.n);
+  if ((mean_ + kNoEffectAxisStep * sigma_ * D_[axis] * B_.col(axis)) == mean_ ||
+      ((mean_.array() + kNoEffectCoordStep * sigma_ * diag.cwiseSqrt().array()) == mean_.array()).any()) {
+    stop_ = StopReason::TolX;
+    return;
+  }
+  // TolXUp (reported as Stagnation): sigma * max(d) grew by tolx_up; sigma0 was far too small.
+  if (options_.tolx_up > 0.0 && sigma_ * d_max > options_.tolx_up * initial_spread_) {
+    stop_ = StopReason::Stagnation;
+    return;
+  }
+  if (options_.stagnation && stagnated()) stop_ = StopReason::Stagnation;
+}
+
+// ---------------------------------------------------------------------------------------------
+// State as JSON
+
+std::string Cmaes::toJson() const {
+  const int n = params_.n;
+  std::string out;
+  out.reserve(static_cast<std::size_t>(256 + 60 * (3 * n * n + 8 * n) + 24 * best_history_.size()));
+  out += "{\"format\":\"";
+  out += kJsonFormat;
+  out += "\"";
+  key(out, "version");
+  out += std::to_string(kJsonVersion);
+  key(out, "n");
+  out += std::to_string(n);
+  key(out, "seed");
+  out += std::to_string(seed_);
+  key(out, "options");
+  out += "{\"lambda\":" + std::to_string(options_.lambda);
+  key(out, "active");
+  out += options_.active ? "true" : "false";
+  key(out, "restart");
+  out += std::string("\"") + toString(options_.restart) + "\"";
+  key(out, "max_restarts");
+  out += std::to_string(options_.max_restarts);
+  key(out, "population_increase");
+  appendNumber(out, options_.population_increase);
+  key(out, "tolfun");
+  appendNumber(out, options_.tolfun);
+  key(out, "tolx");
+  appendNumber(out, options_.tolx);
+  key(out, "max_condition");
+  appendNumber(out, options_.max_condition);
+  key(out, "tolx_up");
+  appendNumber(out, options_.tolx_up);
+  key(out, "target_restart_ratio");
+  appendNumber(out, options_.target_restart_ratio);
+  key(out, "max_std_box_fraction");
+  appendNumber(out, options_.max_std_box_fraction);
+  key(out, "stagnation");
+  out += options_.stagnation ? "true}" : "false}";
+  key(out, "lower");
+  appendVector(out, transform_.lower());
+  key(out, "upper");
+  appendVector(out, transform_.upper());
+  key(out, "mean");
+  appendVector(out, mean_);
+  key(out, "sigma");
+  appendNumber(out, sigma_);
+  key(out, "sigma0");
+  appendNumber(out, sigma0_);
+  key(out, "initial_spread");
+  appendNumber(out, initial_spread_);
+  key(out, "C");
+  appendMatrix(out, C_);
+  key(out, "B");
+  appendMatrix(out, B_);
+  key(out, "D");
+  appendVector(out, D_);
+  key(out, "pc");
+  appendVector(out, pc_);
+  key(out, "ps");
+  appendVector(out, ps_);
+  key(out, "generation");
+  out += std::to_string(generation_);
+  key(out, "eigen_generation");
+  out += std::to_string(eigen_generation_);
+  key(out, "draws");
+  out += std::to_string(draws_);
+  key(out, "asked");
+  out += std::to_string(asked_);
+  key(out, "told");
+  out += std::to_string(told_);
+  key(out, "told_valid");
+  out += std::to_string(told_valid_);
+  key(out, "pending");
+  out += '[';
+  for (std::size_t i = 0; i < pending_.size(); ++i) {
+    out += i ? ",{\"z\":" : "{\"z\":";
+    appendVector(out, pending_[i].z);
+    key(out, "y");
+    appendVector(out, pending_[i].y);
+    key(out, "x");
+    appendVector(out, pending_[i].x);
+    out += '}';
+  }
+  out += ']';
+  key(out, "collected");
+  out += '[';
+  for (std::size_t i = 0; i < collected_.size(); ++i) {
+    out += i ? ",{\"z\":" : "{\"z\":";
+    appendVector(out, collected_[i].z);
+    key(out, "y");
+    appendVector(out, collected_[i].y);
+    key(out, "value");
+    appendNumber(out, collected_[i].value);
+    key(out, "order");
+    out += std::to_string(collected_[i].order) + "}";
+  }
+  out += ']';
+  key(out, "last_values");
+  out += '[';
+  appendNumber(out, last_low_);
+  out += ',';
+  appendNumber(out, last_high_);
+  out += ']';
+  key(out, "best_history");
+  appendSeries(out, best_history_);
+  key(out, "median_history");
+  appendSeries(out, median_history_);
+  key(out, "best_x");
+  appendVector(out, best_x_);
+  key(out, "best_value");
+  appendNumber(out, best_value_);
+  key(out, "stop");
+  out += stop_ ? std::string("\"") + toString(*stop_) + "\"" : std::string("null");
+  out += '}';
+  return out;
+}
+
+Cmaes Cmaes::fromJson(const std::string& json) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(json);
+  } catch (const YAML::Exception& e) {
+    throw Error(std::string("cmaes state: not JSON: ") + e.what());
+  }
+  if (!root.IsMap()) throw Error("cmaes state: not a JSON object");
+  if (!root["format"] || root["format"].Scalar() != kJsonFormat)
+    throw Error(std::string("cmaes state: field 'format' must be \"") + kJsonFormat + "\"");
+  const int version = readInteger<int>(field(root, "version"), "version");
+  if (version != kJsonVersion)
+    throw Error("cmaes state: field 'version' is " + std::to_string(version) + ", this build reads " +
+                std::to_string(kJsonVersion));
+  Cmaes es;
+  const int n = readInteger<int>(field(root, "n"), "n");
+  if (n < 1) throw Error("cmaes state: field 'n' must be >= 1");
+  es.seed_ = readInteger<std::uint64_t>(field(root, "seed"), "seed");
+  es.root_ = RandomStream(es.seed_);
+  const YAML::Node options = field(root, "options");
+  es.options_.lambda = readInteger<int>(field(options, "lambda"), "options.lambda");
+  es.options_.active = readBool(field(options, "active"), "options.active");
+  es.options_.restart = restartFromString(field(options, "restart").Scalar());
+  es.options_.max_restarts = readInteger<int>(field(options, "max_restarts"), "options.max_restarts");
+  es.options_.population_increase = readNumber(field(options, "population_increase"), "options.population_increase");
+  es.options_.tolfun = readNumber(field(options, "tolfun"), "options.tolfun");
+  es.options_.tolx = readNumber(field(options, "tolx"), "options.tolx");
+  es.options_.max_condition = readNumber(field(options, "max_condition"), "options.max_condition");
+  es.options_.tolx_up = readNumber(field(options, "tolx_up"), "options.tolx_up");
+  es.options_.target_restart_ratio = readNumber(field(options, "target_restart_ratio"), "options.target_restart_ratio");
+  es.options_.max_std_box_fraction = readNumber(field(options, "max_std_box_fraction"), "options.max_std_box_fraction");
+  es.options_.stagnation = readBool(field(options, "stagnation"), "options.stagnation");
+  try {
+    requireOptions(es.options_);
+  } catch (const InvalidArgument& e) {
+    throw Error(std::string("cmaes state: ") + e.what());
+  }
+  es.params_ = CmaesParameters::defaults(n, es.options_.lambda, es.options_.active);
+
+  const Eigen::VectorXd lower = readVector(field(root, "lower"), "lower");
+  const Eigen::VectorXd upper = readVector(field(root, "upper"), "upper");
+  if (lower.size() != upper.size() || (lower.size() != 0 && lower.size() != n))
+    throw Error("cmaes state: fields 'lower' and 'upper' must both be empty or have n values");
+  if (lower.size() > 0) {
+    try {
+      es.transform_ = BoundaryTransform(lower, upper);
+    } catch (const InvalidArgument& e) {
+      throw Error(std::string("cmaes state: bad bounds: ") + e.what());
+    }
+  }
+  es.mean_ = readVector(field(root, "mean"), "mean", n);
+  es.sigma_ = readNumber(field(root, "sigma"), "sigma");
+  es.sigma0_ = readNumber(field(root, "sigma0"), "sigma0");
+  es.initial_spread_ = readNumber(field(root, "initial_spread"), "initial_spread");
+  es.C_ = readMatrix(field(root, "C"), "C", n);
+  es.B_ = readMatrix(field(root, "B"), "B", n);
+  es.D_ = readVector(field(root, "D"), "D", n);
+  es.pc_ = readVector(field(root, "pc"), "pc", n);
+  es.ps_ = readVector(field(root, "ps"), "ps", n);
+  es.generation_ = readInteger<long>(field(root, "generation"), "generation");
+  es.eigen_generation_ = readInteger<long>(field(root, "eigen_generation"), "eigen_generation");
+  const long draws = readInteger<long>(field(root, "draws"), "draws");
+  es.asked_ = readInteger<long>(field(root, "asked"), "asked");
+  es.told_ = readInteger<long>(field(root, "told"), "told");
+  es.told_valid_ = readInteger<long>(field(root, "told_valid"), "told_valid");
+  if (!(es.sigma_ > 0.0) || !std::isfinite(es.sigma_) || es.generation_ < 0 || draws < 0 || es.asked_ < 0 ||
+      draws > static_cast<long>(n) * es.asked_)
+    throw Error("cmaes state: fields 'sigma', 'generation', 'asked' or 'draws' out of range");
+  const YAML::Node pending = field(root, "pending");
+  if (!pending.IsSequence()) throw Error("cmaes state: field 'pending' is not an array");
+  for (const YAML::Node& item : pending)
+    es.pending_.push_back(Candidate{readVector(field(item, "z"), "pending.z", n), readVector(field(item, "y"), "pending.y", n),
+                                    readVector(field(item, "x"), "pending.x", n)});
+  const YAML::Node collected = field(root, "collected");
+  if (!collected.IsSequence()) throw Error("cmaes state: field 'collected' is not an array");
+  for (const YAML::Node& item : collected)
+    es.collected_.push_back(Told{readVector(field(item, "z"), "collected.z", n), readVector(field(item, "y"), "collected.y", n),
+                                 readNumber(field(item, "value"), "collected.value"),
+                                 readInteger<long>(field(item, "order"), "collected.order")});
+  if (static_cast<int>(es.collected_.size()) >= es.params_.lambda)
+    throw Error("cmaes state: field 'collected' has lambda or more entries");
+  const Eigen::VectorXd last_values = readVector(field(root, "last_values"), "last_values", 2);
+  es.last_low_ = last_values[0];
+  es.last_high_ = last_values[1];
+  es.best_history_ = readSeries(field(root, "best_history"), "best_history");
+  es.median_history_ = readSeries(field(root, "median_history"), "median_history");
+  if (es.best_history_.size() != es.median_history_.size())
+    throw Error("cmaes state: fields 'best_history' and 'median_history' differ in length");
+  es.best_x_ = readVector(field(root, "best_x"), "best_x");
+  if (es.best_x_.size() != 0 && es.best_x_.size() != n) throw Error("cmaes state: field 'best_x' must be empty or have n values");
+  es.best_value_ = readNumber(field(root, "best_value"), "best_value");
+  const YAML::Node stop = field(root, "stop");
+  if (!stop.IsNull()) es.stop_ = stopReasonFromString(stop.Scalar());
+
+  // Replay the generation's random stream to where it was.
+  es.startGenerationStream();
+  for (long i = 0; i < draws; ++i) es.nextNormal();
+  return es;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One-call optimizer with restarts
+
+CmaesOptimizer::CmaesOptimizer(CmaesOptions options) : options_(options) { requireOptions(options_); }
+
+std::string CmaesOptimizer::name() const {
+  std::string name = "cmaes";
+  if (options_.restart != RestartStrategy::None) name += std::string("_") + toString(options_.restart);
+  if (options_.active) name += "_active";
+  return name;
+}
+
+OptimizationResult CmaesOptimizer::doOptimize(const Objective& objective, const OptimizationRequest& request) {
+  const Stopwatch watch;
+  const StopConditions& stop = request.stop;
+  const double sign = request.direction == Direction::Maximize ? -1.0 : 1.0;  // maximize = minimize -f
+  const int n = static_cast<int>(request.x0.size());
+  const int lambda_default = options_.lambda > 0 ? options_.lambda : CmaesParameters::defaultLambda(n);
+  const bool has_target = stop.target.has_value();
+  const double target = has_target ? sign * *stop.target : -kInf;
+
+  CmaesOptions run_options = options_;
+  run_options.tolfun = stop.tolfun;
+  run_options.tolx = stop.tolx;
+
+  OptimizationResult result;
+  double best = kInf;
+  RandomStream regime_stream = RandomStream(request.seed).child(kBipopStreamId);
+  long budget_large = 0, budget_small = 0, last_large_evaluations = 0;
+  int large_runs = 0;
+  int lambda_last_large = lambda_default;
+  // Whether another run may follow one that spent `spent` evaluations (in the small regime or
+  // not). BIPOP's max_restarts bounds the large-population restarts; the small-population runs in
+  // between are bounded by the budget rule.
+  auto restart_allowed = [&](long spent, bool small) {
+    switch (options_.restart) {
+      case RestartStrategy::None: return false;
+      case RestartStrategy::Ipop: return result.restarts < options_.max_restarts;
+      case RestartStrategy::Bipop:
+        return large_runs < options_.max_restarts || budget_small + (small ? spent : 0) < budget_large + (small ? 0 : spent);
+    }
+    return false;
+  };
+
+  for (int run = 0;; ++run) {
+    // Choose the run's population and step size (IPOP: Auger & Hansen 2005; BIPOP: Hansen 2009).
+    int lambda = lambda_default;
+    double sigma_factor = 1.0;
+    long run_budget = std::numeric_limits<long>::max();
+    bool small_regime = false;
+    if (run > 0 && options_.restart == RestartStrategy::Ipop) {
+      lambda = static_cast<int>(std::lround(lambda_default * std::pow(options_.population_increase, run)));
+    } else if (run > 0 && options_.restart == RestartStrategy::Bipop) {
+      if (budget_small < budget_large) {
+        // Small regime: lambda_s = floor(lambda_def (lambda_l / lambda_def)^(U^2)) with lambda_l the
+        // latest large population, sigma_s = sigma0 10^(-2U), at most half the last large run's budget.
+        small_regime = true;
+        const double u = regime_stream.uniform();
+        lambda = std::max(2, static_cast<int>(std::floor(
+                                 lambda_default * std::pow(static_cast<double>(lambda_last_large) / lambda_default, u * u))));
+        sigma_factor = std::pow(10.0, kBipopSigmaExponent * regime_stream.uniform());
+        run_budget = std::max<long>(1, static_cast<long>(kBipopSmallBudgetFraction * static_cast<double>(last_large_evaluations)));
+      } else {
+        ++large_runs;
+        lambda = static_cast<int>(std::lround(lambda_default * std::pow(options_.population_increase, large_runs)));
+        lambda_last_large = lambda;
+      }
+    }
+    run_options.lambda = lambda;
+    const std::uint64_t seed = run == 0 ? request.seed : RandomStream(request.seed).child(static_cast<std::uint64_t>(run)).nextWord();
+    Cmaes es(request.x0, request.sigma0 * sigma_factor, request.lower, request.upper, run_options, seed);
+
+    long run_evaluations = 0;
+    std::optional<StopReason> overall;
+    long generation_seen = 0;
+    while (true) {
+      if (result.evaluations >= stop.max_evaluations) {
+        overall = StopReason::EvaluationBudget;
+        break;
+      }
+      if (stop.cancel && stop.cancel->load(std::memory_order_relaxed)) {
+        overall = StopReason::Cancelled;
+        break;
+      }
+      if (stop.deadline && std::chrono::steady_clock::now() >= *stop.deadline) {
+        overall = StopReason::Deadline;
+        break;
+      }
+      if (run_evaluations >= run_budget) break;  // BIPOP small-regime budget spent: restart
+
+      const Eigen::VectorXd x = es.ask();
+      const Evaluation e = objective(x);
+      ++result.evaluations;
+      ++run_evaluations;
+      if (!e.valid || !std::isfinite(e.value)) {
+        const char* reason = e.valid ? "non-finite" : (e.reason ? e.reason : "invalid");
+        ++result.invalid_reasons[reason];
+        es.tell(x, Evaluation::invalid(reason));
+        continue;
+      }
+      ++result.valid_evaluations;
+      const double f = sign * e.value;
+      if (f < best) {
+        best = f;
+        result.x = x;
+        result.value = e.value;
+      }
+      es.tell(x, Evaluation{f, true, nullptr});
+      if (has_target && f <= target) {
+        overall = StopReason::TargetReached;
+        break;
+      }
+      if (es.stopReason()) break;
+      // A converging run whose remaining improvement (about its recent value range) is far less
+      // than its distance to the target will not reach it: restart now rather than refine it.
+      if (has_target && options_.target_restart_ratio > 0.0 && es.generation() != generation_seen) {
+        generation_seen = es.generation();
+        const double remaining = es.bestValue() - target;
+        if (es.recentValueRange() < options_.target_restart_ratio * remaining &&
+            restart_allowed(run_evaluations, small_regime))
+          break;
+      }
+    }
+    result.iterations += es.generation();
+    if (small_regime) {
+      budget_small += run_evaluations;
+    } else {
+      budget_large += run_evaluations;
+      last_large_evaluations = run_evaluations;
+    }
+    if (overall) {
+      result.stop = *overall;
+      break;
+    }
+    if (!restart_allowed(0, small_regime)) {
+      if (es.stopReason()) {  // (an unreachable-target restart needs restarts left, so is not seen here)
+        result.stop = *es.stopReason();
+      } else {
+        result.stop = StopReason::EvaluationBudget;
+        result.message = "the last BIPOP small-population run spent its budget";
+      }
+      break;
+    }
+    ++result.restarts;
+  }
+
+  result.found = result.valid_evaluations > 0;
+  if (!result.found) {
+    result.x.resize(0);
+    result.message = "no valid evaluation in " + std::to_string(result.evaluations) + " evaluations";
+  }
+  result.seconds = watch.seconds();
+  return result;
+}
+
+}  // namespace decant

@@ -1,0 +1,40 @@
+#pragma once
+// Private to the learners layer: just enough JSON for the experience store's JSON lines (issue 4:
+// "export and import as JSON lines"). Numbers are written in the shortest form that reads back to
+// the same double (std::to_chars), so vectors round-trip bit for bit; reading is strict RFC 8259.
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace decant::detail {
+
+/// Appends value as a JSON string literal (quoted, escaped) to out.
+void appendJsonString(std::string& out, std::string_view value);
+/// Appends a finite double in its shortest exact form to out.
+void appendJsonNumber(std::string& out, double value);
+
+/// A parsed JSON value.
+struct JsonValue {
+  /// Which of the JSON types this is.
+  enum class Kind { Null, Bool, Number, String, Array, Object };
+  Kind kind = Kind::Null;
+  bool boolean = false;                                  ///< For Bool.
+  double number = 0.0;                                   ///< For Number.
+  std::string text;                                      ///< For String.
+  std::vector<JsonValue> items;                          ///< For Array.
+  std::vector<std::pair<std::string, JsonValue>> fields; ///< For Object, in document order.
+
+  /// The field named key of an object, or nullptr (the parser refuses repeated names).
+  const JsonValue* find(std::string_view key) const;
+};
+
+/// Name of a kind for messages ("a string", "an array", ...).
+const char* describe(JsonValue::Kind kind);
+
+/// Parses one complete JSON document; throws decant::Error("column N: ...") when malformed.
+JsonValue parseJson(std::string_view text);
+
+}  // namespace decant::detail

@@ -1,0 +1,269 @@
+#include "decant/learners/optimizer_stack.hpp"
+
+#include "decant/core/error.hpp"
+#include "decant/core/logging.hpp"
+#include "decant/core/random.hpp"
+#include "decant/core/stopwatch.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace decant {
+
+const char* toString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::Success: return "success";
+    case PlanStatus::Infeasible: return "infeasible";
+    case PlanStatus::TimedOut: return "timed_out";
+    case PlanStatus::Cancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+const char* toString(StartSource source) {
+  switch (source) {
+    case StartSource::None: return "none";
+    case StartSource::Database: return "database";
+    case StartSource::Random: return "random";
+  }
+  return "unknown";
+}
+
+std::string StackStatistics::mostCommonInvalidReason() const {
+  std::string best;
+  long count = 0;
+  for (const auto& [reason, n] : invalid_reasons)
+    if (n > count) best = reason, count = n;
+  return best;
+}
+
+namespace {
+
+/// Stream ids of the run's random draws (children of the request seed).
+constexpr std::uint64_t kRandomStartStream = 1;
+constexpr std::uint64_t kGlobalStream = 2;
+constexpr std::uint64_t kPolishStream = 3;
+
+void requireProblem(const PlanningProblem& problem, const StackParameters& p) {
+  const int n = problem.dimension();
+  require(n > 0, "problem.dimension()", "must be positive");
+  const Eigen::VectorXd lo = problem.lowerBounds(), hi = problem.upperBounds();
+  require(lo.size() == n && hi.size() == n, "problem bounds", "must have dimension() values each");
+  require(lo.allFinite() && hi.allFinite() && (lo.array() < hi.array()).all(), "problem bounds",
+          "must be finite with lower < upper");
+  const Eigen::VectorXd scaling = problem.stepScaling();
+  require(scaling.size() == n && scaling.allFinite() && (scaling.array() > 0.0).all(), "problem.stepScaling()",
+          "must have dimension() finite positive values");
+  require(problem.poisonMetric().dimension() == n + problem.features().size(), "problem.poisonMetric()",
+          "must cover [p; features]");
+  require(p.max_evaluations > 0, "parameters.max_evaluations", "must be positive");
+  require(std::isfinite(p.sigma0) && p.sigma0 > 0.0, "parameters.sigma0", "must be positive");
+  require(p.init_guess_num > 0 && p.init_guess_tries >= 0 && p.init_guess_more_tries >= 0,
+          "parameters.init_guess_*", "must be non-negative (num positive)");
+  require(p.db_search_num > 0 && p.max_db_search >= 0, "parameters.db_search_*", "must be non-negative (num positive)");
+  require(p.novelty >= 0.0 && p.warm_sigma_factor > 0.0 && p.cold_sigma_factor > 0.0, "parameters",
+          "novelty must be >= 0 and the sigma factors positive");
+}
+
+bool inBox(const Eigen::VectorXd& p, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  return p.allFinite() && (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+}
+
+}  // namespace
+
+OptimizerStack::OptimizerStack(Optimizer& global, Optimizer* polish) : global_(global), polish_(polish) {}
+
+StackResult OptimizerStack::plan(const PlanningProblem& problem, const ExperienceStore* store,
+                                 const StackRequest& request) {
+  const StackParameters params = request.parameters.value_or(problem.stackParameters());
+  requireProblem(problem, params);
+  require(request.polish_evaluations > 0, "request.polish_evaluations", "must be positive");
+  const Stopwatch total;
+  StackResult result;
+  StackStatistics& stats = result.statistics;
+  const int n = problem.dimension();
+  const Eigen::VectorXd lo = problem.lowerBounds(), hi = problem.upperBounds();
+  const Eigen::VectorXd features = problem.features();
+  const std::string planner = problem.plannerId();
+  const RandomStream root(request.seed);
+
+  // Poisoning wraps the evaluation (seed 001 §7.4).
+  std::optional<PoisonIndex> loaded;
+  const PoisonIndex* poison = request.poison;
+  if (poison == nullptr && store != nullptr) {
+    loaded.emplace(loadPoisonIndex(*store, problem));
+    poison = &*loaded;
+  }
+  Objective inner = [&problem](const Eigen::VectorXd& p) { return problem.evaluate(p); };
+  const Objective wrapped = poison != nullptr && poison->size() > 0 ? poisonedObjective(inner, *poison, features) : inner;
+
+  // Every evaluation is counted here, and the best valid one kept, whichever stage asked for it.
+  auto stopRequested = [&] {
+    if (request.cancel != nullptr && request.cancel->load(std::memory_order_relaxed)) return true;
+    return request.deadline && std::chrono::steady_clock::now() >= *request.deadline;
+  };
+  const Objective counted = [&](const Eigen::VectorXd& p) {
+    ++stats.evaluations;
+    Evaluation e = wrapped(p);
+    if (!e.valid) {
+      ++stats.invalid_reasons[e.reason != nullptr ? e.reason : "invalid"];
+      return e;
+    }
+    ++stats.valid_evaluations;
+    if (!result.found || e.value > result.score) {
+      result.found = true;
+      result.score = e.value;
+      result.parameters = p;
+    }
+    return e;
+  };
+
+  // 1. Warm start from the store (REFERENCE §1): nearest situations first; skip parameters within
+  // `novelty` of one already tried; re-evaluate in the current situation; stop after
+  // db_search_num valid ones or max_db_search evaluations.
+  Eigen::VectorXd start;
+  double start_score = 0.0;
+  double sigma_factor = params.cold_sigma_factor;
+  if (store != nullptr && request.use_store && params.max_db_search > 0) {
+    const Stopwatch watch;
+    ExperienceQuery query;
+    query.planner = planner;
+    query.features = features;
+    query.limit = static_cast<std::size_t>(params.max_db_search);
+    std::vector<Eigen::VectorXd> tried;
+    for (const Experience& candidate : store->search(query)) {
+      if (stopRequested() || stats.database_candidates >= params.max_db_search) break;
+      if (candidate.parameters.size() != n || !inBox(candidate.parameters, lo, hi)) continue;
+      const bool seen = std::any_of(tried.begin(), tried.end(), [&](const Eigen::VectorXd& t) {
+        return (t - candidate.parameters).norm() < params.novelty;
+      });
+      if (seen) continue;
+      tried.push_back(candidate.parameters);
+      ++stats.database_candidates;
+      const Evaluation e = counted(candidate.parameters);
+      if (!e.valid) continue;
+      ++stats.database_valid;
+      if (start.size() == 0 || e.value > start_score) start = candidate.parameters, start_score = e.value;
+      if (stats.database_valid >= params.db_search_num) break;
+    }
+    if (start.size() > 0) {
+      stats.start = StartSource::Database;
+      sigma_factor = params.warm_sigma_factor;
+    }
+    stats.warm_start_seconds = watch.seconds();
+  }
+
+  // 2. Otherwise random valid samples: init_guess_num within init_guess_tries, then up to
+  // init_guess_more_tries for a single one (REFERENCE §1).
+  if (start.size() == 0) {
+    const Stopwatch watch;
+    RandomStream random = root.child(kRandomStartStream);
+    int valid = 0;
+    auto draw = [&] {
+      const Eigen::VectorXd p = random.uniformVector(lo, hi);
+      ++stats.random_tries;
+      const Evaluation e = counted(p);
+      if (!e.valid) return;
+      ++valid;
+      if (start.size() == 0 || e.value > start_score) start = p, start_score = e.value;
+    };
+    for (long i = 0; i < params.init_guess_tries && valid < params.init_guess_num && !stopRequested(); ++i) draw();
+    for (long i = 0; i < params.init_guess_more_tries && valid == 0 && !stopRequested(); ++i) draw();
+    if (start.size() > 0) stats.start = StartSource::Random;
+    stats.random_start_seconds = watch.seconds();
+  }
+
+  // 3. The global optimizer from the start, within the budget and deadline.
+  const Eigen::VectorXd sigma = params.sigma0 * sigma_factor * problem.stepScaling();
+  auto optimizeWith = [&](Optimizer& optimizer, const Eigen::VectorXd& x0, long budget, std::uint64_t stream) {
+    OptimizationRequest r;
+    r.x0 = x0;
+    r.sigma0 = sigma;
+    r.lower = lo;
+    r.upper = hi;
+    r.direction = Direction::Maximize;
+    r.stop.max_evaluations = budget;
+    r.stop.deadline = request.deadline;
+    r.stop.cancel = request.cancel;
+    r.seed = root.child(stream).seed();
+    return optimizer.optimize(counted, r);
+  };
+  if (start.size() > 0 && !stopRequested()) {
+    const Stopwatch watch;
+    const OptimizationResult global = optimizeWith(global_, start, params.max_evaluations, kGlobalStream);
+    stats.optimizer_stop = toString(global.stop);
+    stats.optimizer_seconds = watch.seconds();
+  }
+
+  // 4. Optional local polish inside the valid region, from the best point so far.
+  if (request.polish && polish_ != nullptr && result.found && !stopRequested()) {
+    const Stopwatch watch;
+    optimizeWith(*polish_, result.parameters, request.polish_evaluations, kPolishStream);
+    stats.polish_seconds = watch.seconds();
+  }
+
+  if (request.cancel != nullptr && request.cancel->load()) {
+    result.status = PlanStatus::Cancelled;
+  } else if (request.deadline && std::chrono::steady_clock::now() >= *request.deadline) {
+    result.status = PlanStatus::TimedOut;
+  } else {
+    result.status = result.found ? PlanStatus::Success : PlanStatus::Infeasible;
+  }
+  stats.poisoned = stats.invalid_reasons.count("poisoned") ? stats.invalid_reasons.at("poisoned") : 0;
+  stats.seconds = total.seconds();
+  return result;
+}
+
+PoisonIndex loadPoisonIndex(const ExperienceStore& store, const PlanningProblem& problem) {
+  PoisonIndex index(problem.poisonMetric(), kPoisonThreshold);
+  const int n = problem.dimension();
+  const int dimension = index.metric().dimension();
+  for (const Experience& bad : store.poisonExamples(problem.plannerId())) {
+    if (bad.parameters.size() != n || bad.parameters.size() + bad.features.size() != dimension) {
+      log(LogLevel::Warn, "skipping poison entry " + std::to_string(bad.id) + " of planner '" + bad.planner +
+                              "': its sizes do not match the planner's metric");
+      continue;
+    }
+    Eigen::VectorXd point(dimension);
+    point << bad.parameters, bad.features;
+    index.add(point);
+  }
+  return index;
+}
+
+namespace {
+Experience experienceOf(const PlanningProblem& problem, const Eigen::VectorXd& parameters, double score,
+                        const std::string& robot, const std::string& container) {
+  require(parameters.size() == problem.dimension(), "parameters", "must have problem.dimension() values");
+  Experience e;
+  e.planner = problem.plannerId();
+  e.features = problem.features();
+  e.situation_json = problem.situationJson();
+  e.parameters = parameters;
+  e.score = score;
+  e.robot = robot;
+  e.container = container;
+  return e;
+}
+}  // namespace
+
+std::int64_t recordSuccess(ExperienceStore& store, const PlanningProblem& problem, const Eigen::VectorXd& parameters,
+                           double score, const std::string& robot, const std::string& container) {
+  Experience e = experienceOf(problem, parameters, score, robot, container);
+  e.outcome = "success";
+  return store.add(e);
+}
+
+std::int64_t recordFailure(ExperienceStore& store, const PlanningProblem& problem, const Eigen::VectorXd& parameters,
+                           const Assessment& assessment, const std::string& robot, const std::string& container) {
+  Experience e = experienceOf(problem, parameters, 0.0, robot, container);
+  e.outcome = "failure";
+  e.poison = true;
+  Assessment bad = assessment;
+  bad.bad = true;
+  e.assessments.push_back(bad);
+  return store.add(e);
+}
+
+}  // namespace decant

@@ -1,0 +1,214 @@
+#include "decant/learners/skill_selection.hpp"
+
+#include "decant/core/error.hpp"
+#include "json_text.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <set>
+#include <utility>
+
+namespace decant {
+
+namespace {
+
+constexpr int kJsonVersion = 1;
+// Initial means of flow control's [tipping, shaking A, shaking B], REFERENCE §2.
+constexpr double kFlowControlInitialMeans[] = {1.0, 0.5, 0.5};
+
+using detail::JsonValue;
+
+[[noreturn]] void fail(const std::string& what) { throw Error("skill selection JSON: " + what); }
+
+template <class T, class Append>
+void appendArray(std::string& out, const std::vector<T>& values, Append append) {
+  out += '[';
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) out += ',';
+    append(out, values[i]);
+  }
+  out += ']';
+}
+
+void appendString(std::string& out, const std::string& text) { detail::appendJsonString(out, text); }
+void appendNumber(std::string& out, double value) { detail::appendJsonNumber(out, value); }
+
+const JsonValue& member(const JsonValue& object, const char* key, JsonValue::Kind kind) {
+  for (const auto& [name, value] : object.fields) {
+    if (name != key) continue;
+    if (value.kind != kind) fail(std::string("\"") + key + "\" must be " + detail::describe(kind) + ", not " + detail::describe(value.kind));
+    return value;
+  }
+  fail(std::string("missing \"") + key + "\"");
+}
+
+double numberMember(const JsonValue& object, const char* key) { return member(object, key, JsonValue::Kind::Number).number; }
+
+std::vector<double> numberArray(const JsonValue& object, const char* key) {
+  std::vector<double> out;
+  for (const JsonValue& item : member(object, key, JsonValue::Kind::Array).items) {
+    if (item.kind != JsonValue::Kind::Number) fail(std::string("\"") + key + "\" must hold numbers, not " + detail::describe(item.kind));
+    out.push_back(item.number);
+  }
+  return out;
+}
+
+}  // namespace
+
+// ---- SkillSelector ----------------------------------------------------------------------------
+
+SkillSelector::SkillSelector(std::vector<std::string> names, std::vector<double> initial_means,
+                             SkillSelectionOptions options)
+    : names_(std::move(names)), means_(std::move(initial_means)), options_(options) {
+  require(means_.size() == names_.size(), "initial_means",
+          "has " + std::to_string(means_.size()) + " values for " + std::to_string(names_.size()) + " skills");
+  require(std::isfinite(options_.initial_std) && options_.initial_std >= 0.0, "options",
+          "initial_std must be finite and >= 0");
+  for (const double mu : means_) require(std::isfinite(mu), "initial_means", "must be finite");
+  second_moments_.reserve(means_.size());
+  for (const double mu : means_) second_moments_.push_back(mu * mu + options_.initial_std * options_.initial_std);
+  counts_.assign(names_.size(), 0);
+  validate();
+}
+
+void SkillSelector::validate() const {
+  require(!names_.empty(), "names", "needs at least one skill");
+  std::set<std::string> seen;
+  for (const std::string& name : names_) {
+    require(!name.empty(), "names", "a skill name is empty");
+    require(seen.insert(name).second, "names", "\"" + name + "\" appears twice");
+  }
+  require(means_.size() == names_.size(), "means", "size differs from names");
+  require(second_moments_.size() == names_.size(), "second_moments", "size differs from names");
+  require(counts_.size() == names_.size(), "update_counts", "size differs from names");
+  for (const double mu : means_) require(std::isfinite(mu), "means", "must be finite");
+  for (const double m2 : second_moments_) require(std::isfinite(m2) && m2 >= 0.0, "second_moments", "must be finite and >= 0");
+  for (const long count : counts_) require(count >= 0, "update_counts", "must be >= 0");
+  require(std::isfinite(options_.initial_std) && options_.initial_std >= 0.0, "options", "initial_std must be finite and >= 0");
+  require(std::isfinite(options_.alpha) && options_.alpha > 0.0 && options_.alpha <= 1.0, "options", "alpha must be in (0, 1]");
+  require(std::isfinite(options_.ucb_weight), "options", "ucb_weight must be finite");
+  require(std::isfinite(options_.temperature) && options_.temperature > 0.0, "options", "temperature must be finite and > 0");
+}
+
+SkillSelector SkillSelector::flowControl() {
+  SkillSelectionOptions options;
+  options.alpha = kFlowControlSkillAlpha;
+  return SkillSelector({"tipping", "shaking_a", "shaking_b"},
+                       std::vector<double>(std::begin(kFlowControlInitialMeans), std::end(kFlowControlInitialMeans)),
+                       options);
+}
+
+std::size_t SkillSelector::indexOf(const std::string& name) const {
+  const auto it = std::find(names_.begin(), names_.end(), name);
+  if (it == names_.end()) throw InvalidArgument("name", "no skill \"" + name + "\"");
+  return static_cast<std::size_t>(it - names_.begin());
+}
+
+std::vector<double> SkillSelector::stddevs() const {
+  std::vector<double> sigma(size());
+  for (std::size_t i = 0; i < size(); ++i)
+    sigma[i] = std::sqrt(std::max(0.0, second_moments_[i] - means_[i] * means_[i]));
+  return sigma;
+}
+
+std::vector<double> SkillSelector::ucb() const {
+  std::vector<double> u = stddevs();
+  for (std::size_t i = 0; i < size(); ++i) u[i] = means_[i] + options_.ucb_weight * u[i];
+  return u;
+}
+
+std::vector<double> SkillSelector::probabilities() const {
+  std::vector<double> p = ucb();
+  const double top = *std::max_element(p.begin(), p.end());
+  double sum = 0.0;
+  for (double& v : p) sum += (v = std::exp((v - top) / options_.temperature));  // Shifted: no overflow.
+  for (double& v : p) v /= sum;
+  return p;
+}
+
+std::size_t SkillSelector::select(RandomStream& random) const {
+  const std::vector<double> p = probabilities();
+  const double r = random.uniform();
+  double cumulative = 0.0;
+  std::size_t last_possible = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p[i] <= 0.0) continue;
+    last_possible = i;
+    cumulative += p[i];
+    if (r < cumulative) return i;
+  }
+  return last_possible;  // Rounding left r above the sum: the last skill that can be chosen.
+}
+
+void SkillSelector::update(std::size_t index, double score) {
+  if (index >= size()) throw InvalidArgument("index", std::to_string(index) + " is not below " + std::to_string(size()));
+  require(std::isfinite(score * score), "score", "must be finite (and its square too)");
+  const double a = options_.alpha;
+  means_[index] = (1.0 - a) * means_[index] + a * score;
+  second_moments_[index] = (1.0 - a) * second_moments_[index] + a * score * score;
+  ++counts_[index];
+}
+
+std::string SkillSelector::toJson() const {
+  std::string out = "{\"version\":" + std::to_string(kJsonVersion) + ",\"names\":";
+  appendArray(out, names_, appendString);
+  out += ",\"means\":";
+  appendArray(out, means_, appendNumber);
+  out += ",\"second_moments\":";
+  appendArray(out, second_moments_, appendNumber);
+  out += ",\"update_counts\":";
+  appendArray(out, counts_, [](std::string& o, long c) { o += std::to_string(c); });
+  out += ",\"initial_std\":";
+  appendNumber(out, options_.initial_std);
+  out += ",\"alpha\":";
+  appendNumber(out, options_.alpha);
+  out += ",\"ucb_weight\":";
+  appendNumber(out, options_.ucb_weight);
+  out += ",\"temperature\":";
+  appendNumber(out, options_.temperature);
+  out += '}';
+  return out;
+}
+
+SkillSelector SkillSelector::fromJson(const std::string& json) {
+  JsonValue root;
+  try {
+    root = detail::parseJson(json);
+  } catch (const Error& e) {
+    fail(e.what());
+  }
+  if (root.kind != JsonValue::Kind::Object) fail(std::string("the state must be an object, not ") + detail::describe(root.kind));
+  const double version = numberMember(root, "version");
+  if (version != kJsonVersion) fail("unsupported \"version\" " + std::to_string(version));
+
+  SkillSelector s;
+  for (const JsonValue& item : member(root, "names", JsonValue::Kind::Array).items) {
+    if (item.kind != JsonValue::Kind::String) fail(std::string("\"names\" must hold strings, not ") + detail::describe(item.kind));
+    s.names_.push_back(item.text);
+  }
+  s.means_ = numberArray(root, "means");
+  s.second_moments_ = numberArray(root, "second_moments");
+  for (const double c : numberArray(root, "update_counts")) {
+    if (c != std::floor(c) || c < 0.0 || c > 9007199254740992.0) fail("\"update_counts\" must hold non-negative integers");
+    s.counts_.push_back(static_cast<long>(c));
+  }
+  s.options_.initial_std = numberMember(root, "initial_std");
+  s.options_.alpha = numberMember(root, "alpha");
+  s.options_.ucb_weight = numberMember(root, "ucb_weight");
+  s.options_.temperature = numberMember(root, "temperature");
+  try {
+    s.validate();
+  } catch (const InvalidArgument& e) {
+    fail(e.what());
+  }
+  return s;
+}
+
+std::string skillSelectionKey(const std::string& container, const std::string& material) {
+  require(!container.empty() && container.find('/') == std::string::npos, "container", "must be non-empty and without '/'");
+  require(!material.empty() && material.find('/') == std::string::npos, "material", "must be non-empty and without '/'");
+  return "skill_selection/" + container + "/" + material;
+}
+
+}  // namespace decant

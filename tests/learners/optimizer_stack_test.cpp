@@ -1,0 +1,210 @@
+#include "decant/core/error.hpp"
+#include "decant/learners/cmaes.hpp"
+#include "decant/learners/nlopt_search.hpp"
+#include "decant/learners/optimizer_stack.hpp"
+#include "decant/learners/synthetic_problem.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+namespace decant {
+namespace {
+
+Eigen::VectorXd situation(double a, double b) { return Eigen::Vector2d(a, b); }
+
+/// The max-norm distance of eqs. (1)-(4) in the synthetic problem's uniform metric.
+double poisonDistance(const SyntheticProblem& problem, const Eigen::VectorXd& p, const Eigen::VectorXd& bad_p,
+                      const Eigen::VectorXd& bad_s) {
+  Eigen::VectorXd a(p.size() + 2), b(p.size() + 2);
+  a << p, problem.features();
+  b << bad_p, bad_s;
+  return problem.poisonMetric().distance(a, b);
+}
+
+TEST(OptimizerStack, ColdStartFindsTheOptimumWithinBudget) {
+  SyntheticProblem problem;
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  StackRequest request;
+  request.seed = 3;
+  const StackResult result = stack.plan(problem, nullptr, request);
+  ASSERT_EQ(result.status, PlanStatus::Success);
+  ASSERT_TRUE(result.found);
+  EXPECT_GE(result.score, 0.99);
+  EXPECT_EQ(result.statistics.start, StartSource::Random);
+  const StackParameters params = problem.stackParameters();
+  EXPECT_LE(result.statistics.evaluations,
+            params.max_evaluations + params.init_guess_tries + params.init_guess_more_tries);
+  EXPECT_EQ(result.statistics.evaluations, problem.evaluations());
+  EXPECT_GT(result.statistics.valid_evaluations, 0);
+  EXPECT_LT(result.statistics.validFraction(), 1.0);  // the obstacles and the slab were met
+  EXPECT_TRUE(problem.evaluate(result.parameters).valid);
+}
+
+TEST(OptimizerStack, SameSeedSamePlan) {
+  SyntheticProblem a, b;
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  StackRequest request;
+  request.seed = 11;
+  const StackResult ra = stack.plan(a, nullptr, request);
+  const StackResult rb = stack.plan(b, nullptr, request);
+  ASSERT_TRUE(ra.found && rb.found);
+  EXPECT_EQ(ra.parameters, rb.parameters);
+  EXPECT_EQ(ra.statistics.evaluations, rb.statistics.evaluations);
+  request.seed = 12;
+  EXPECT_NE(stack.plan(a, nullptr, request).parameters, ra.parameters);
+}
+
+TEST(OptimizerStack, WarmStartReusesTheStoreAndSpendsLess) {
+  SqliteExperienceStore store(":memory:");
+  SyntheticProblem problem;
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  StackRequest request;
+  request.seed = 5;
+  const StackResult cold = stack.plan(problem, &store, request);
+  ASSERT_TRUE(cold.found);
+  EXPECT_EQ(cold.statistics.start, StartSource::Random);
+  recordSuccess(store, problem, cold.parameters, cold.score, "robot", "cup");
+
+  problem.setSituation(situation(0.02, -0.01));  // the situation drifts a little
+  const StackResult warm = stack.plan(problem, &store, request);
+  ASSERT_EQ(warm.status, PlanStatus::Success);
+  EXPECT_EQ(warm.statistics.start, StartSource::Database);
+  EXPECT_EQ(warm.statistics.database_candidates, 1);
+  EXPECT_EQ(warm.statistics.database_valid, 1);
+  EXPECT_GE(warm.score, 0.99);
+  EXPECT_LT(warm.statistics.evaluations, cold.statistics.evaluations);
+
+  StackRequest no_store = request;
+  no_store.use_store = false;
+  EXPECT_EQ(stack.plan(problem, &store, no_store).statistics.start, StartSource::Random);
+}
+
+TEST(OptimizerStack, InfeasibleSituationEndsWithinItsBudgetAndSaysWhy) {
+  SyntheticProblemOptions options;
+  options.all_invalid = true;
+  SyntheticProblem problem(options);
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  const StackResult result = stack.plan(problem, nullptr, {});
+  EXPECT_EQ(result.status, PlanStatus::Infeasible);
+  EXPECT_FALSE(result.found);
+  const StackParameters params = problem.stackParameters();
+  EXPECT_EQ(result.statistics.evaluations, params.init_guess_tries + params.init_guess_more_tries);
+  EXPECT_EQ(result.statistics.mostCommonInvalidReason(), "collision");
+  EXPECT_EQ(result.statistics.invalid_reasons.at("collision"), result.statistics.evaluations);
+}
+
+TEST(OptimizerStack, PoisonedParametersAreAvoidedInTheSameSituationOnly) {
+  SyntheticProblemOptions options;
+  options.drift_gain = 0.0;  // the optimum does not move with the situation
+  SyntheticProblem problem(options);
+  SqliteExperienceStore store(":memory:");
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  StackRequest request;
+  request.seed = 9;
+  const StackResult first = stack.plan(problem, &store, request);
+  ASSERT_TRUE(first.found);
+  const Eigen::VectorXd bad_p = first.parameters;
+  const Eigen::VectorXd bad_s = problem.features();
+  recordFailure(store, problem, bad_p, Assessment{"pregrasp", "the motion failed", true});
+
+  for (std::uint64_t seed = 20; seed < 26; ++seed) {
+    request.seed = seed;
+    const StackResult again = stack.plan(problem, &store, request);
+    ASSERT_TRUE(again.found) << seed;
+    EXPECT_GE(poisonDistance(problem, again.parameters, bad_p, bad_s), kPoisonThreshold) << seed;
+    EXPECT_GT(again.statistics.poisoned, 0) << seed;
+  }
+  // Beyond the threshold in situation space, the same parameters are allowed again.
+  problem.setSituation(situation(0.3, 0.0));
+  request.seed = 30;
+  const StackResult elsewhere = stack.plan(problem, &store, request);
+  ASSERT_TRUE(elsewhere.found);
+  EXPECT_LT((elsewhere.parameters - bad_p).lpNorm<Eigen::Infinity>(), kPoisonThreshold);
+}
+
+/// The synthetic problem with a slow evaluation, to test deadlines and cancellation.
+class SlowProblem : public SyntheticProblem {
+public:
+  std::atomic<bool>* raise_after = nullptr;
+  long raise_at = -1;
+  Evaluation evaluate(const Eigen::VectorXd& p) const override {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    const Evaluation e = SyntheticProblem::evaluate(p);
+    if (raise_after != nullptr && evaluations() == raise_at) raise_after->store(true);
+    return e;
+  }
+};
+
+TEST(OptimizerStack, DeadlineStopsTheRunWithTheBestSoFar) {
+  SlowProblem problem;
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  StackRequest request;
+  const double budget = 0.1;  // 1000 evaluations would take 0.2 s and more
+  request.deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+  const StackResult result = stack.plan(problem, nullptr, request);
+  EXPECT_EQ(result.status, PlanStatus::TimedOut);
+  EXPECT_TRUE(result.found);
+  // Generous bound (shared machines): the run ends soon after the deadline, not at the budget.
+  EXPECT_LT(result.statistics.seconds, budget * 1.5);
+}
+
+TEST(OptimizerStack, CancellationStopsTheRun) {
+  SlowProblem problem;
+  std::atomic<bool> cancel{false};
+  problem.raise_after = &cancel;
+  problem.raise_at = 150;
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  StackRequest request;
+  request.cancel = &cancel;
+  const StackResult result = stack.plan(problem, nullptr, request);
+  EXPECT_EQ(result.status, PlanStatus::Cancelled);
+  EXPECT_LE(result.statistics.evaluations, 150 + 50);  // at most the rest of one CMA-ES generation
+}
+
+TEST(OptimizerStack, PolishNeverMakesThePlanWorseOrInvalid) {
+  SyntheticProblem problem;
+  CmaesOptimizer cmaes;
+  NloptSearch bobyqa(NloptAlgorithm::Bobyqa);
+  OptimizerStack plain(cmaes), polished(cmaes, &bobyqa);
+  StackRequest request;
+  request.seed = 4;
+  StackParameters small = problem.stackParameters();
+  small.max_evaluations = 60;  // a short CMA-ES run leaves room for the polish
+  request.parameters = small;
+  const StackResult a = plain.plan(problem, nullptr, request);
+  request.polish = true;
+  const StackResult b = polished.plan(problem, nullptr, request);
+  ASSERT_TRUE(a.found && b.found);
+  EXPECT_GE(b.score, a.score);
+  EXPECT_TRUE(problem.evaluate(b.parameters).valid);
+  EXPECT_GT(b.statistics.polish_seconds, 0.0);
+}
+
+TEST(OptimizerStack, MisuseThrowsNamingTheArgument) {
+  SyntheticProblem problem;
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  StackRequest request;
+  StackParameters bad = problem.stackParameters();
+  bad.max_evaluations = 0;
+  request.parameters = bad;
+  try {
+    stack.plan(problem, nullptr, request);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), "parameters.max_evaluations");
+  }
+}
+
+}  // namespace
+}  // namespace decant
