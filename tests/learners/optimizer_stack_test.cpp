@@ -1,14 +1,19 @@
 #include "decant/core/error.hpp"
 #include "decant/learners/cmaes.hpp"
 #include "decant/learners/nlopt_search.hpp"
+#include "decant/learners/online_parameter_learner.hpp"
 #include "decant/learners/optimizer_stack.hpp"
+#include "decant/learners/skill_selection.hpp"
 #include "decant/learners/synthetic_problem.hpp"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <thread>
+
+#include <unistd.h>
 
 namespace decant {
 namespace {
@@ -204,6 +209,47 @@ TEST(OptimizerStack, MisuseThrowsNamingTheArgument) {
   } catch (const InvalidArgument& e) {
     EXPECT_EQ(e.argument(), "parameters.max_evaluations");
   }
+}
+
+}  // namespace
+}  // namespace decant
+
+namespace decant {
+namespace {
+
+// Issue 3 §6: the learners' state lives in the experience store per (container, material) and
+// carries on, bit for bit, in a new process that reopens the file.
+TEST(LearnerState, SkillSelectionAndPhiLearnerContinueAfterReopeningTheStore) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("decant_learner_state_" + std::to_string(::getpid()) + ".db")).string();
+  std::filesystem::remove(path);
+  const std::string key = skillSelectionKey("bottle_jam_b3", "peas");
+  SkillSelector selector = SkillSelector::flowControl();
+  OnlineParameterLearner phi = OnlineParameterLearner::shakingAxis(3);
+  RandomStream random(8);
+  for (int trial = 0; trial < 6; ++trial) {
+    const std::size_t skill = selector.select(random);
+    selector.update(skill, 0.1 * trial);
+    const Eigen::VectorXd p = phi.next();
+    phi.report(p, -std::abs(p[0] - 0.6));
+  }
+  {
+    SqliteExperienceStore store(path);
+    store.saveState(key, selector.toJson());
+    store.saveState("shaking_b_phi/bottle_jam_b3/peas", phi.toJson());
+  }
+  SqliteExperienceStore reopened(path);
+  const auto selector_json = reopened.loadState(key);
+  const auto phi_json = reopened.loadState("shaking_b_phi/bottle_jam_b3/peas");
+  ASSERT_TRUE(selector_json && phi_json);
+  const SkillSelector restored = SkillSelector::fromJson(*selector_json);
+  EXPECT_EQ(restored.probabilities(), selector.probabilities());
+  OnlineParameterLearner phi_restored = OnlineParameterLearner::fromJson(*phi_json);
+  EXPECT_EQ(phi_restored.next(), phi.next());  // the same next trial, bit for bit
+  EXPECT_FALSE(reopened.loadState(skillSelectionKey("cup_wide", "rice")));
+  std::filesystem::remove(path);
+  std::filesystem::remove(path + "-wal");
+  std::filesystem::remove(path + "-shm");
 }
 
 }  // namespace
