@@ -14,6 +14,7 @@
 #include "decant/learners/optimizer_stack.hpp"
 #include "decant/learners/synthetic_problem.hpp"
 
+#include <chrono>
 #include <iostream>
 
 namespace decant::bench {
@@ -25,6 +26,11 @@ constexpr double kReachFraction = 0.95;
 constexpr double kDrift = 0.02;
 constexpr long kDefaultQueries = 50;
 constexpr long kQuickQueries = 10;
+/// Deadline check: runs, deadline and evaluation time (the budget would take 1000 x 0.5 ms).
+constexpr int kDeadlineRuns = 11;
+constexpr int kQuickDeadlineRuns = 3;
+constexpr double kDeadlineSeconds = 0.05;
+constexpr double kSlowEvaluationSeconds = 0.0005;
 
 /// Evaluations until the threshold was first reached, or all evaluations when it never was.
 double evaluationsToReach(const SyntheticProblem& problem) {
@@ -86,6 +92,29 @@ int runWarmstartBench(const std::vector<std::string>& arguments, std::ostream& o
                  std::to_string(warm_from_database) + "/" + std::to_string(compared)}});
     out << "warm / cold = " << fixed(cold_median > 0 ? warm_median / cold_median : 0.0, 4) << " (target <= 0.2)\n";
 
+    // The stack honours a deadline (issue 3: within 10 %): slow evaluations, a deadline far
+    // shorter than the budget would take; the overshoot is the run's time past the deadline.
+    SyntheticProblemOptions slow_options;
+    slow_options.evaluation_seconds = kSlowEvaluationSeconds;
+    SyntheticProblem slow(slow_options);
+    std::vector<double> overshoot;
+    long timed_out = 0;
+    const int deadline_runs = args.has("--quick") ? kQuickDeadlineRuns : kDeadlineRuns;
+    for (int run = 0; run < deadline_runs; ++run) {
+      StackRequest request;
+      request.seed = seed + static_cast<unsigned long long>(run);
+      const auto start = std::chrono::steady_clock::now();
+      request.deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                     std::chrono::duration<double>(kDeadlineSeconds));
+      const StackResult r = stack.plan(slow, nullptr, request);
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      overshoot.push_back((elapsed - kDeadlineSeconds) / kDeadlineSeconds);
+      timed_out += r.status == PlanStatus::TimedOut && r.found;
+    }
+    out << "Deadline " << 1e3 * kDeadlineSeconds << " ms with " << 1e3 * kSlowEvaluationSeconds
+        << " ms evaluations: median overshoot " << fixed(100.0 * median(overshoot), 2) << " % (target <= 10 %), "
+        << timed_out << "/" << deadline_runs << " runs timed out with a plan.\n";
+
     Json json;
     json.set("queries", static_cast<long long>(queries));
     json.set("cold_median_evals", cold_median);
@@ -93,6 +122,8 @@ int runWarmstartBench(const std::vector<std::string>& arguments, std::ostream& o
     json.set("cold_reached", static_cast<long long>(cold_reached));
     json.set("warm_reached", static_cast<long long>(warm_reached));
     json.set("warm_started_from_store", static_cast<long long>(warm_from_database));
+    json.set("deadline_overshoot_median", median(overshoot));
+    json.set("deadline_runs_timed_out_with_plan", timed_out);
     if (args.has("--json")) writeJsonFile(args.get("--json"), json);
     out << json.dump() << '\n';
     return 0;

@@ -3,8 +3,10 @@
 #include "decant/core/error.hpp"
 #include "decant/core/random.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
+#include <thread>
 
 namespace decant {
 
@@ -21,6 +23,8 @@ SyntheticProblem::SyntheticProblem(SyntheticProblemOptions options) : options_(o
   require(options.dimension > 0, "options.dimension", "must be positive");
   require(options.situation_dimension > 0, "options.situation_dimension", "must be positive");
   require(options.width > 0.0, "options.width", "must be positive");
+  require(std::isfinite(options.evaluation_seconds) && options.evaluation_seconds >= 0.0,
+          "options.evaluation_seconds", "must be finite and >= 0");
   require(options.obstacles >= 0 && options.obstacle_radius > 0.0, "options.obstacles",
           "need a non-negative count and a positive radius");
   RandomStream random(options.seed);
@@ -64,6 +68,8 @@ Eigen::VectorXd SyntheticProblem::stepScaling() const { return Eigen::VectorXd::
 Evaluation SyntheticProblem::evaluate(const Eigen::VectorXd& p) const {
   require(p.size() == options_.dimension, "p", "must have dimension() values");
   ++evaluations_;
+  if (options_.evaluation_seconds > 0.0)
+    std::this_thread::sleep_for(std::chrono::duration<double>(options_.evaluation_seconds));
   if (options_.all_invalid) return Evaluation::invalid("collision");
   if (p[0] > kSlab) return Evaluation::invalid("ik");
   for (int k = 0; k < options_.obstacles; ++k)

@@ -11,7 +11,6 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
-#include <thread>
 
 #include <unistd.h>
 
@@ -135,13 +134,19 @@ TEST(OptimizerStack, PoisonedParametersAreAvoidedInTheSameSituationOnly) {
   EXPECT_LT((elsewhere.parameters - bad_p).lpNorm<Eigen::Infinity>(), kPoisonThreshold);
 }
 
-/// The synthetic problem with a slow evaluation, to test deadlines and cancellation.
+/// The synthetic problem with 0.5 ms evaluations that can raise a flag at a given evaluation.
+SyntheticProblemOptions slow() {
+  SyntheticProblemOptions options;
+  options.evaluation_seconds = 0.0005;
+  return options;
+}
+
 class SlowProblem : public SyntheticProblem {
 public:
+  SlowProblem() : SyntheticProblem(slow()) {}
   std::atomic<bool>* raise_after = nullptr;
   long raise_at = -1;
   Evaluation evaluate(const Eigen::VectorXd& p) const override {
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
     const Evaluation e = SyntheticProblem::evaluate(p);
     if (raise_after != nullptr && evaluations() == raise_at) raise_after->store(true);
     return e;
@@ -153,13 +158,15 @@ TEST(OptimizerStack, DeadlineStopsTheRunWithTheBestSoFar) {
   CmaesOptimizer cmaes;
   OptimizerStack stack(cmaes);
   StackRequest request;
-  const double budget = 0.1;  // 1000 evaluations would take 0.2 s and more
+  const double budget = 0.1;  // the whole evaluation budget would take 0.5 s and more
   request.deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
   const StackResult result = stack.plan(problem, nullptr, request);
   EXPECT_EQ(result.status, PlanStatus::TimedOut);
   EXPECT_TRUE(result.found);
-  // Generous bound (shared machines): the run ends soon after the deadline, not at the budget.
-  EXPECT_LT(result.statistics.seconds, budget * 1.5);
+  // Generous bound (shared machines, sanitizers): the run ends soon after the deadline, far from
+  // the 0.5 s the budget would take. The 10 % promise is a target for benchmarks, not this test.
+  EXPECT_LT(result.statistics.seconds, budget * 2.0);
+  EXPECT_LT(result.statistics.evaluations, problem.stackParameters().max_evaluations / 2);
 }
 
 TEST(OptimizerStack, CancellationStopsTheRun) {

@@ -21,6 +21,7 @@ struct SyntheticProblemOptions {
   int obstacles = 3;          ///< Invalid balls placed around the optimum.
   double obstacle_radius = 0.25; ///< Their radius.
   bool all_invalid = false;   ///< Make every evaluation invalid (an infeasible situation).
+  double evaluation_seconds = 0.0; ///< Wall time each evaluation takes (sleeps), to test deadlines.
   std::uint64_t seed = 7;     ///< Seed of b, G and the obstacle directions.
 };
 
