@@ -83,6 +83,7 @@ public:
   /// The schema version this build writes.
   static int schemaVersion();
 
+  // The ExperienceStore interface, documented there.
   std::int64_t add(const Experience& experience) override;
   std::vector<Experience> search(const ExperienceQuery& query) const override;
   std::vector<Experience> poisonExamples(const std::string& planner) const override;

@@ -42,6 +42,7 @@ public:
   /// Resets the counters and sets the score threshold firstEvaluationReaching() watches.
   void resetCounters(double threshold = 0.95);
 
+  // The PlanningProblem interface, documented there.
   std::string plannerId() const override { return "synthetic"; }
   int dimension() const override { return options_.dimension; }
   Eigen::VectorXd lowerBounds() const override;
