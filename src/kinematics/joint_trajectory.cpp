@@ -32,6 +32,17 @@ std::size_t segment(const std::vector<double>& times, double t, double& fraction
 
 double JointTrajectory::duration() const { return times.size() < 2 ? 0.0 : times.back() - times.front(); }
 
+JointTrajectory JointTrajectory::reversed() const {
+  JointTrajectory out;
+  const std::size_t n = times.size();
+  out.times.reserve(n);
+  out.positions.reserve(positions.size());
+  for (std::size_t i = n; i-- > 0;) out.times.push_back(times.front() + (times.back() - times[i]));
+  out.positions.assign(positions.rbegin(), positions.rend());
+  out.gripper_openings.assign(gripper_openings.rbegin(), gripper_openings.rend());
+  return out;
+}
+
 Eigen::VectorXd JointTrajectory::positionAt(double t) const {
   require(!times.empty() && positions.size() == times.size(), "trajectory",
           "needs at least one waypoint and one position per time");

@@ -2,6 +2,8 @@
 
 #include "yaml_reader.hpp"
 
+#include <algorithm>
+#include <limits>
 #include <set>
 
 namespace decant {
@@ -76,6 +78,15 @@ SceneModel loadScene(const std::string& path) { return readScene(detail::YamlFie
 
 SceneModel parseScene(const std::string& yaml_text, const std::string& source) {
   return readScene(detail::YamlField::parse(yaml_text, source));
+}
+
+double topHeight(const SceneObject& object) {
+  const Eigen::AlignedBox3d box = boundingBox(object.shapes);
+  if (box.isEmpty()) return object.pose.translation().z();
+  double top = -std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 8; ++c)
+    top = std::max(top, (object.pose * box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c))).z());
+  return top;
 }
 
 }  // namespace decant

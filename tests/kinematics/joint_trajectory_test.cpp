@@ -114,5 +114,24 @@ TEST(JointTrajectory, ValidationNamesTheOffendingField) {
   }
 }
 
+TEST(JointTrajectory, ReversedRunsThePathBackwardsFromTheSameStartTime) {
+  JointTrajectory t;
+  t.times = {0.5, 1.0, 2.5};
+  t.positions = {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 2), Eigen::Vector2d(3, 3)};
+  t.gripper_openings = {0.01, 0.02, 0.03};
+  const JointTrajectory r = t.reversed();
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.times[0], 0.5);
+  EXPECT_DOUBLE_EQ(r.times[1], 2.0);
+  EXPECT_DOUBLE_EQ(r.times[2], 2.5);
+  EXPECT_TRUE(r.positions[0].isApprox(Eigen::Vector2d(3, 3)));
+  EXPECT_TRUE(r.positions[2].isApprox(Eigen::Vector2d(0, 0)));
+  EXPECT_DOUBLE_EQ(r.gripper_openings[0], 0.03);
+  EXPECT_DOUBLE_EQ(r.duration(), t.duration());
+  // Halfway back in time is where the forward path was halfway.
+  EXPECT_TRUE(r.positionAt(2.5 - 0.75).isApprox(t.positionAt(1.25)));
+  EXPECT_NO_THROW(r.requireValid(2, "r"));
+}
+
 }  // namespace
 }  // namespace decant

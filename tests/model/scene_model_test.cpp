@@ -58,5 +58,18 @@ TEST(SceneModel, RefusesBadInput) {
                          "NaN is not allowed");
 }
 
+TEST(SceneObject, TopHeightIsTheHighestCornerOfItsShapes) {
+  SceneObject table;
+  table.pose = makePose(Vec3(0.6, 0.0, 0.28), Vec3(0.0, 0.0, 0.3));
+  table.shapes = {{"top", Shape::box(0.8, 1.2, 0.04)}};
+  EXPECT_NEAR(topHeight(table), 0.30, 1e-12);
+  // Tilted by 90 degrees about x, the 1.2 m side stands up.
+  table.pose = makePose(Vec3(0.0, 0.0, 1.0), Vec3(0.5 * M_PI, 0.0, 0.0));
+  EXPECT_NEAR(topHeight(table), 1.6, 1e-9);
+  SceneObject empty;
+  empty.pose.translation() = Vec3(0, 0, 0.7);
+  EXPECT_DOUBLE_EQ(topHeight(empty), 0.7);
+}
+
 }  // namespace
 }  // namespace decant

@@ -22,6 +22,8 @@ struct JointTrajectory {
   Eigen::VectorXd positionAt(double t) const;
   /// Linear interpolation of the gripper opening at time t; `fallback` when openings are empty.
   double openingAt(double t, double fallback) const;
+  /// The same path backwards in time (times t' = last - t, starting at the first time).
+  JointTrajectory reversed() const;
   /// Throws InvalidArgument naming the field when sizes differ, times do not increase, values are not finite
   /// or a configuration does not have dof entries.
   void requireValid(int dof, const char* argument) const;

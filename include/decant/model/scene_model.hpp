@@ -25,6 +25,10 @@ struct SceneObject {
   std::vector<CollisionShape> shapes;    ///< In the object frame.
 };
 
+/// World height of an object's top: the highest corner of its shapes' bounding box (a table's
+/// top face); the frame origin's height when it has no shapes.
+double topHeight(const SceneObject& object);
+
 /// One scene.
 struct SceneModel {
   std::string name;
