@@ -5,6 +5,7 @@ decant_layer(model
     yaml_reader.cpp
     robot_model.cpp
     container_model.cpp
+    inner_volume.cpp
     material_model.cpp
     scene_model.cpp
     model_library.cpp
