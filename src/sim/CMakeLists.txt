@@ -1,4 +1,5 @@
-# Simulators (issues 5 and 6). Issue 6: the tactile hands, their sensors, objects and the scripted outflow.
+# Simulators (issues 5 and 6): the tactile hands, their sensors and objects, the scripted outflow,
+# the flow model and the simulated robot.
 decant_layer(sim
   SOURCES
     optical_force_sensor.cpp
@@ -7,4 +8,6 @@ decant_layer(sim
     tactile_objects.cpp
     finger_probe_sim.cpp
     sdh_hand_sim.cpp
-  PUBLIC_DEPS decant::tactile decant::core Eigen3::Eigen)
+    flow_model.cpp
+    simulated_robot.cpp
+  PUBLIC_DEPS decant::skills decant::planners decant::tactile decant::model decant::core Eigen3::Eigen)

@@ -5,4 +5,10 @@ decant_test(sim_test
     scripted_outflow_test.cpp
     trx_hand_sim_test.cpp
     grasp_sims_test.cpp
+    flow_model_test.cpp
   LIBS decant::sim decant::tactile)
+
+# The simulated robot: real FCL world, real IK, real flow model.
+decant_test(sim_robot_test
+  SOURCES simulated_robot_test.cpp
+  LIBS decant::sim decant::planners)

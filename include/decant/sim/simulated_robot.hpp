@@ -1,0 +1,137 @@
+#pragma once
+// A simulated robot implementing the robot interface (tests and benchmarks only): joint
+// trajectories run kinematically at a fixed control step, the source container follows the
+// gripper once grasped, every state is checked in an FCL world of the scene (a collision stops
+// the motion and fails it), the pouring edge is velocity-controlled by IK about the edge point,
+// and the held material leaves the source by the FlowModel; the stream lands in the receiver or
+// is spilled. Simulated time runs as fast as the computer allows.
+//
+// Approximations (ours):
+// - Control steps: every motion is cut into steps of control_step (the last one shorter); each
+//   step feeds the flow model the source's world rotation and its acceleration (second
+//   difference of the source origin's world position over the last two steps), then draws the
+//   sensor noise once. The flow model steps whether or not the source is held (upright and
+//   standing, nothing flows).
+// - Stream: the step's outflow leaves at the lip point (source pose * FlowModel::lipPoint()) and
+//   flies ballistically at FlowModel::exitSpeed() along the mouth's normal: horizontally (the
+//   normal's horizontal part) while the normal points up, as a stream over a weir; along the
+//   normal once it points down, as from an inverted bottle; the lip's outward horizontal
+//   direction (from the centre of the source's collision bounding box to the lip point) when the
+//   normal is vertical. It falls freely to the height of the receiver's mouth (the mean height of
+//   its mouth points); where that point lies inside the receiver's mouth polygon (world xy), the mass
+//   lands in the receiver when its fall is over (the receiver's scale sees it then; until then it
+//   is in flight), else it is spilled. The stream's width, the source's own velocity,
+//   air drag and the stream hitting a rim or the receiver's outside are ignored.
+// - Collisions: contacts between the source and the hand links never count (held, or with the
+//   gripper around it at a grasp); nor does the source resting on the table (a contact of at
+//   most 1 mm depth), so a source grasped where it stands can be lifted.
+// - Grasping (moveGripper): a closing gripper holds the source when the tool's closing line (the
+//   tool origin along GripperModel::opening_axis) passes within grasp_tolerance of the graspable
+//   cylinder's axis segment between the fingers, the approach and the closing axis are within the
+//   grasp planner's max_tilt (45 deg) of orthogonal to the cylinder axis, and the cylinder's width
+//   lies between the target and the current opening; the fingers stop at the width and the source
+//   is held where it is (source_in_tool = tool^-1 * source). Only moveGripper grasps and releases;
+//   gripper openings inside a trajectory move the fingers (collision-checked) but are ignored
+//   while holding.
+// - Release: opening beyond the width lets the source go where it is; it must stand on the table
+//   (frame origin over the table and within support_tolerance of its top, upright within 0.1 rad),
+//   and is then set exactly onto the top; otherwise it stays where it was let go, detached, and
+//   the motion reports "source not supported".
+// - Velocity control: the desired edge pose is integrated from the command (rotation about its own
+//   x axis through the edge point, then translation) starting from the actual edge pose after
+//   setPouringEdge or any other motion, so IK tolerances do not accumulate as drift; each step's IK
+//   starts from the current joints.
+
+#include "decant/kinematics/kinematic_model.hpp"
+#include "decant/model/material_model.hpp"
+#include "decant/planners/situation.hpp"
+#include "decant/sim/flow_model.hpp"
+#include "decant/skills/robot_interface.hpp"
+
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace decant {
+
+/// Named settings of the simulated robot (ours unless marked).
+struct SimulatedRobotOptions {
+  double control_step = 0.02;      ///< Control period [s] (REFERENCE §2: 0.02 s).
+  double gripper_speed = 0.05;     ///< Finger opening speed [m/s].
+  double grasp_tolerance = 0.015;  ///< A closing gripper holds the source when the tool's closing line passes within this of the graspable axis [m].
+  double support_tolerance = 0.01; ///< A released source must stand within this of the table top [m], upright within 0.1 rad.
+  double link_padding = 0.0;       ///< Robot-link padding of the collision world [m].
+  double max_joint_step = 0.05;    ///< Pouring control: largest joint change per control step before it fails [rad].
+  FlowModelParameters flow;        ///< The flow model's constants.
+  std::uint64_t seed = 0;          ///< Seeds the flow model and the sensor noise.
+};
+
+/// Ground truth of a simulated pour (what sensors cannot see).
+struct SimulatedTruth {
+  double in_receiver = 0.0;  ///< Material that landed in the receiver [kg].
+  double spilled = 0.0;      ///< Material that missed it [kg].
+  double held = 0.0;         ///< Material still in the source [kg].
+  double in_flight = 0.0;    ///< Material falling towards the receiver, not landed yet [kg].
+  bool collided = false;     ///< A motion hit something.
+  std::string collision_a, collision_b; ///< The first colliding pair.
+};
+
+/// The simulated robot.
+class SimulatedRobot : public RobotInterface {
+public:
+  /// A robot of `model` standing at situation.base_pose at situation.joints with the scene's
+  /// table, containers and obstacles; the source holds `fill_mass` [kg] of `material`, and is
+  /// held from the start when situation.source_in_tool is set. Throws InvalidArgument naming the
+  /// argument for a null model or one without a gripper, invalid options ("options.FIELD"), an
+  /// invalid situation (an opening outside the gripper's range included), material or fill.
+  SimulatedRobot(std::shared_ptr<const KinematicModel> model, const Situation& situation,
+                 const MaterialModel& material, double fill_mass, SimulatedRobotOptions options = {});
+  ~SimulatedRobot() override;
+  SimulatedRobot(const SimulatedRobot&) = delete;
+  SimulatedRobot& operator=(const SimulatedRobot&) = delete;
+
+  int dof() const override;
+  Eigen::VectorXd jointPositions() const override;
+  Pose toolPose() const override;
+  double gripperOpening() const override;
+  bool holding() const override;
+  double time() const override;
+  /// Runs ceil(seconds / control_step) control steps (at least one) of the current command; with a
+  /// non-zero command each step solves IK for the next edge pose. Stops after the failing step
+  /// with "not holding", "ik" (no solution or a joint would move more than max_joint_step) or
+  /// "collision"; the robot then stands where it was, and may be commanded further.
+  MotionResult wait(double seconds) override;
+  /// Runs the trajectory at the control step, checking its dense states (5 mm / 1 deg); not ok
+  /// with "trajectory does not start at the current state" (first waypoint more than 1e-3 rad off;
+  /// nothing moves) or "collision" (stopped at the last free state, the clock advanced to it).
+  MotionResult executeTrajectory(const JointTrajectory& trajectory) override;
+  /// Moves the fingers at gripper_speed (grasping and releasing as in the header comment); throws
+  /// InvalidArgument("opening") outside the gripper's range.
+  MotionResult moveGripper(double opening) override;
+  void setPouringEdge(const Pose& edge_in_tool) override;
+  /// Throws std::logic_error before setPouringEdge, InvalidArgument("command.*") for non-finite values.
+  void commandPouring(const PouringCommand& command) override;
+  double pouringAngle() const override;  ///< Sum of the tilt steps achieved (within the IK tolerance).
+  Pose edgePose() const override;  ///< The tool pose itself before setPouringEdge.
+  double pouredAmount() const override;  ///< Ground truth plus the flow model's amount noise.
+  double flowRate() const override;      ///< Inflow to the receiver over the last control step plus noise.
+  std::optional<double> heldMaterialMass() const override; ///< The held material plus amount noise, when holding.
+
+  /// What the sensors do not see.
+  SimulatedTruth truth() const;
+  /// The source container's world pose now (held or standing).
+  Pose sourcePose() const;
+  /// The situation a perception system would report now: joints, gripper, the source's pose (or
+  /// source_in_tool while held), the receiver, table and obstacles.
+  Situation currentSituation() const;
+  /// The flow model of the source.
+  const FlowModel& flow() const;
+  /// The options.
+  const SimulatedRobotOptions& options() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace decant
