@@ -1,0 +1,98 @@
+#include "decant/skills/onset_controller.hpp"
+
+#include "decant/core/error.hpp"
+#include "decant/core/units.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace decant {
+
+namespace {
+
+void requireNonNegative(double value, const char* argument) {
+  require(std::isfinite(value) && value >= 0.0, argument, "must be finite and non-negative");
+}
+
+void requirePositive(double value, const char* argument) {
+  require(std::isfinite(value) && value > 0.0, argument, "must be finite and positive");
+}
+
+}  // namespace
+
+double turnOverTilt(const Eigen::Matrix3d& rotation, const Vec3& axis) {
+  const Vec3 v = rotation.col(2);
+  const double along = axis.dot(v);
+  const double c1 = v.z() - axis.z() * along;
+  const double c2 = axis.cross(v).z();
+  if (std::hypot(c1, c2) < 1e-9) return kPi;  // the axis is vertical: tilting never turns it over
+  double theta = std::atan2(-c2, -c1);
+  if (theta < 0.0) theta += 2.0 * kPi;
+  return std::min(theta, kPi);
+}
+
+Pose tippingFrame(const Pose& source_edge) { return source_edge * Eigen::AngleAxisd(kPi, Vec3::UnitZ()); }
+
+OnsetController::OnsetController(const ContainerModel& source, const MaterialModel& material, const Pose& edge_in_source,
+                                 OnsetParameters parameters)
+    : parameters_(parameters) {
+  require(std::isfinite(material.bulk_density) && material.bulk_density > 0.0, "material",
+          "bulk density must be finite and positive");
+  requireValidPose(edge_in_source, "edge_in_source");
+  requireNonNegative(parameters.margin, "parameters.margin");
+  requireNonNegative(parameters.band, "parameters.band");
+  requirePositive(parameters.slow_velocity, "parameters.slow_velocity");
+  requireNonNegative(parameters.in_flight_share, "parameters.in_flight_share");
+  requireNonNegative(parameters.command_delay, "parameters.command_delay");
+  requireNonNegative(parameters.back_rotation_share, "parameters.back_rotation_share");
+  requirePositive(parameters.tolerance, "parameters.tolerance");
+  requirePositive(parameters.refresh_period, "parameters.refresh_period");
+  try {
+    volume_ = std::make_shared<InnerVolume>(source);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument("source", std::string("has no usable inner geometry (") + e.what() + ")");
+  }
+  density_ = material.bulk_density;
+  axis_ = tippingFrame(edge_in_source).linear().col(0).normalized();
+}
+
+void OnsetController::start(const Eigen::Matrix3d& source_rotation_at_zero, std::optional<double> held_mass) {
+  require(source_rotation_at_zero.allFinite(), "source_rotation_at_zero", "must be finite");
+  upright_ = source_rotation_at_zero;
+  started_ = true;
+  onset_.reset();
+  update(held_mass);
+}
+
+void OnsetController::update(std::optional<double> held_mass) {
+  if (!started_ || !held_mass || !std::isfinite(*held_mass)) return;
+  onset_ = onsetFor(*held_mass);
+}
+
+double OnsetController::onset() const {
+  require(onset_.has_value(), "onset", "no prediction (start() without a held mass)");
+  return *onset_;
+}
+
+double OnsetController::onsetFor(double held_mass) const {
+  const double volume = std::max(0.0, held_mass) / density_;
+  return volume_->onsetTilt(volume, upright_, axis_, parameters_.tolerance);
+}
+
+double OnsetController::findFlowVelocity(double theta, double max_velocity) const {
+  if (!onset_) return max_velocity;
+  // Slow only inside [onset - margin, onset + band]; a full-speed step overshoots the band's start
+  // by at most max_velocity * control_step (0.006 rad at REFERENCE §2's values).
+  const bool in_band = theta >= *onset_ - parameters_.margin && theta < *onset_ + parameters_.band;
+  return in_band ? std::min(max_velocity, parameters_.slow_velocity) : max_velocity;
+}
+
+double OnsetController::leadTime(double theta, double fall_height, double back_velocity) const {
+  requirePositive(back_velocity, "back_velocity");
+  const double in_flight = parameters_.in_flight_share * std::sqrt(2.0 * std::max(0.0, fall_height) / kGravity);
+  double back = 0.0;
+  if (onset_) back = parameters_.back_rotation_share * std::max(0.0, theta - *onset_) / back_velocity;
+  return in_flight + parameters_.command_delay + back;
+}
+
+}  // namespace decant

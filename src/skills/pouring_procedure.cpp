@@ -1,0 +1,679 @@
+#include "decant/skills/pouring_procedure.hpp"
+
+#include "decant/core/error.hpp"
+#include "decant/core/random.hpp"
+#include "decant/core/units.hpp"
+#include "decant/model/scene_model.hpp"
+#include "decant/collision/collision_request.hpp"
+#include "decant/model/inner_volume.hpp"
+#include "decant/planners/outcome.hpp"
+#include "decant/skills/onset_controller.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <utility>
+
+namespace decant {
+
+const char* toString(PouringFailure failure) {
+  switch (failure) {
+    case PouringFailure::None: return "none";
+    case PouringFailure::Planning: return "planning";
+    case PouringFailure::Execution: return "execution";
+    case PouringFailure::FlowControl: return "flow_control";
+    case PouringFailure::InvalidRequest: return "invalid_request";
+  }
+  return "unknown";
+}
+
+namespace {
+
+/// A tool pose moved vertically by dz.
+Pose raised(const Pose& pose, double dz) {
+  Pose out = pose;
+  out.translation().z() += dz;
+  return out;
+}
+
+}  // namespace
+
+/// The procedure's clock: the robot's, except while flow control runs, whose own clock turns the
+/// arm's refusals to tilt further into the tilt limit (FlowController::clock()).
+class ProcedureClock : public MachineClock {
+public:
+  explicit ProcedureClock(RobotInterface& robot) : robot_(robot) {}
+  double now() const override { return robot_.time(); }
+  bool wait(double seconds) override { return flow_ != nullptr ? flow_->clock().wait(seconds) : robot_.wait(seconds).ok; }
+  /// Flow control's clock takes over while `flow` is set (null: the robot's again).
+  void delegateTo(FlowController* flow) { flow_ = flow; }
+
+private:
+  RobotInterface& robot_;
+  FlowController* flow_ = nullptr;
+};
+
+/// The procedure's state: its plans, the perception it keeps up to date, and the machines.
+struct PouringProcedure::Impl {
+  RobotInterface& robot;
+  PlannerContext& context;
+  Situation situation;     ///< Perception: containers and scene; joints and holding read from the robot.
+  PouringRequest request;
+  PouringParameters parameters;
+  ProcedureClock clock;
+  RandomStream seeds;
+  PouringResult result;
+
+  // Plans and the situations they were made in (for storing outcomes).
+  GraspPlan grasp;
+  Situation grasp_situation;
+  PourPlan pour;
+  PourParameters pour_parameters;  ///< The parameters the kept pouring location was planned with.
+  double pour_tilt = -1.0;         ///< The tilt the kept pouring location was checked to reach [rad] (< 0: unchecked).
+  Situation pour_situation;
+  RegraspPlan regrasp;
+  Situation regrasp_situation;
+  bool regrasp_used = false;
+  /// Hermite paths executed successfully: their request, plan and situation (stored on success).
+  struct PathRecord {
+    PathRequest request;
+    PathPlan plan;
+    Situation situation;
+  };
+  std::vector<PathRecord> paths;
+  std::vector<Vec3> spreading_points;
+  JointTrajectory last_trajectory;  ///< The last motion executed.
+  JointTrajectory lift;             ///< The lift off the table after the grasp (reversed to put the source back).
+  std::unique_ptr<FlowController> flow;
+  Pose place_source_pose;  ///< Where the source goes back to.
+  int grasp_attempts = 0, pour_attempts = 0;
+  std::string next;        ///< The state the last action chose.
+  std::shared_ptr<StateMachine> top, preparation, post;
+
+  Impl(RobotInterface& r, PlannerContext& c, const Situation& s, PouringRequest q, PouringParameters p)
+      : robot(r), context(c), situation(s), request(std::move(q)), parameters(std::move(p)), clock(r),
+        seeds(request.seed), place_source_pose(s.source_pose) {}
+
+  // ---- Perception and planning helpers ---------------------------------------------------------
+
+  /// The situation now: the robot's joints and gripper, the source held or where it stands.
+  Situation now() const {
+    Situation s = situation;
+    s.joints = robot.jointPositions();
+    s.gripper_opening = robot.gripperOpening();
+    if (!robot.holding()) s.source_in_tool.reset();
+    return s;
+  }
+
+  StackRequest stack() {
+    StackRequest r;
+    r.seed = seeds.nextWord();
+    r.deadline = std::chrono::steady_clock::now() +
+                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                     std::chrono::duration<double>(parameters.plan_time_limit));
+    r.use_store = request.store != nullptr;
+    return r;
+  }
+
+  void recordPlanning(StateMachine& machine, const PlanReport& report) {
+    const double ms = 1e3 * report.seconds;
+    machine.recordPlanning(ms, report.statistics.evaluations);
+    result.plan_ms += ms;
+  }
+
+  /// Poisons `problem`'s parameters for a failure at `stage` (when a store is given).
+  void poison(const PlanningProblem& problem, const Eigen::VectorXd& p, ExecutionStage stage, const std::string& why) {
+    if (request.store == nullptr || p.size() == 0) return;
+    reportFailure(*request.store, problem, p, stage, why, situation.robot, situation.source.name);
+    result.poisoned.push_back(problem.plannerId());
+  }
+  void poisonGrasp(ExecutionStage stage, const std::string& why) {
+    context.setSituation(grasp_situation);
+    poison(GraspProblem(context, parameters.grasp), grasp.parameters, stage, why);
+  }
+  void poisonPour(ExecutionStage stage, const std::string& why) {
+    context.setSituation(pour_situation);
+    poison(PourProblem(context, pour_parameters), pour.parameters, stage, why);
+  }
+  void poisonRegrasp(const std::string& why) {
+    context.setSituation(regrasp_situation);
+    poison(RegraspProblem(context, parameters.regrasp), regrasp.parameters, ExecutionStage::RegraspTwice, why);
+  }
+
+  /// For a failed straight move: what the planning world finds at the target, " (at the target:
+  /// A/B)", or "" (diagnostics for the failure message).
+  std::string blockingPair(const Pose& target, const Situation& s) {
+    const Eigen::VectorXd q = solveNear(target, s.joints);
+    if (q.size() == 0) return " (no IK at the target)";
+    context.world().setState(q, s.gripper_opening);
+    CollisionRequest request;
+    request.contacts = true;
+    const CollisionResult result = context.world().check(request);
+    for (const Contact& c : result.contacts)
+      if (!((c.body_a == "source" && c.body_b == "table") || (c.body_a == "table" && c.body_b == "source")))
+        return " (at the target: " + c.body_a + "/" + c.body_b + ")";
+    return "";
+  }
+
+  /// An IK solution of `pose` seeded at `seed` (the arm shape of a known configuration near it);
+  /// empty when there is none (the path planner then solves from the current joints).
+  Eigen::VectorXd solveNear(const Pose& pose, const Eigen::VectorXd& seed) {
+    const IkResult ik = context.solveIk(pose, seed, seeds.nextWord());
+    return ik.ok() ? ik.q : Eigen::VectorXd();
+  }
+
+  /// How a motion may go.
+  struct Move {
+    std::vector<std::string> with_source; ///< Bodies the source may touch on the way ("table").
+    bool hand = false;                    ///< The source may touch the hand links (around a released source).
+    bool straight = false;                ///< The straight line or nothing (lifts and put-downs).
+    std::optional<PathMethod> method;     ///< Overrides parameters.path_method.
+  };
+
+  /// Plans a path from the robot's current state to `target` (with `target_joints` as the joint
+  /// goal when given) and executes it; false with the reason in `why`. Straight moves are where the
+  /// source may touch the table: a detour allowed to touch it could go through it.
+  bool moveTo(StateMachine& machine, const Pose& target, const Eigen::VectorXd& target_joints, const Move& move,
+              std::string& why) {
+    const Situation s = now();
+    context.setSituation(s);
+    PathRequest r;
+    r.target = target;
+    r.target_joints = target_joints;
+    r.gripper_opening = s.gripper_opening;
+    for (const std::string& body : move.with_source) r.allowed_contacts.emplace_back("source", body);
+    if (move.hand)
+      for (const std::string& link : context.handLinks()) r.allowed_contacts.emplace_back("source", link);
+    r.method = move.method.value_or(parameters.path_method);
+    r.parameters = parameters.path;
+    r.ompl = parameters.ompl;
+    r.stack = stack();
+    r.store = request.store;
+    if (move.straight) {
+      r.method = PathMethod::Hermite;
+      r.parameters.straight_line_first = true;
+      r.parameters.stack.max_evaluations = 1;
+      r.parameters.stack.init_guess_tries = 0;
+      r.parameters.stack.init_guess_more_tries = 0;
+      r.store = nullptr;
+    }
+    const PathPlan plan = planPath(context, r);
+    recordPlanning(machine, plan.report);
+    if (!plan.report.ok()) {
+      why = std::string("path planning: ") + toString(plan.report.status) + ": " + plan.report.message;
+      if (move.straight) why += blockingPair(target, s);
+      return false;
+    }
+    const MotionResult motion = robot.executeTrajectory(plan.trajectory);
+    if (!motion.ok) {
+      why = std::string("path execution (") + toString(plan.method) + "): " + motion.reason +
+            (motion.body_a.empty() ? "" : " " + motion.body_a + "/" + motion.body_b);
+      if (plan.method == PathMethod::Hermite) {
+        context.setSituation(s);
+        poison(PathProblem(context, r), plan.parameters, ExecutionStage::Path, why);
+      }
+      return false;
+    }
+    last_trajectory = plan.trajectory;
+    if (plan.method == PathMethod::Hermite && plan.parameters.size() > 0) paths.push_back({r, plan, s});
+    return true;
+  }
+
+  /// A straight move on which the source may touch the table (lifts and put-downs).
+  static Move offTable() {
+    Move move;
+    move.with_source = {"table"};
+    move.straight = true;
+    return move;
+  }
+  /// A move with the hand around the source (approach, withdrawal).
+  static Move around() {
+    Move move;
+    move.hand = true;
+    return move;
+  }
+
+  /// Moves to the configuration `q` exactly (its tool pose by a path, then, when that path ended on
+  /// another IK solution of the pose, a joint-space hop to q), so that a motion recorded from q
+  /// (a lift to reverse, a planned put-down) starts where it was planned.
+  bool reach(StateMachine& machine, const Eigen::VectorXd& q, std::string& why) {
+    context.setSituation(now());
+    const Pose target = context.toolPose(q);
+    if (!moveTo(machine, target, q, {}, why)) return false;
+    if ((robot.jointPositions() - q).cwiseAbs().maxCoeff() <= parameters.max_rebase_offset) return true;
+    Move hop;
+    hop.method = PathMethod::Ompl;
+    return moveTo(machine, target, q, hop, why);
+  }
+
+  /// Executes a planned trajectory (an approach, a lowering, a lift reversed) from the robot's
+  /// current joints. When the arm stands a little off its first waypoint (the path before it
+  /// ended on another IK solution of the same pose) the first waypoint becomes the current joints;
+  /// when it stands far off, the motion to its end is planned afresh as `move` says.
+  bool execute(StateMachine& machine, const JointTrajectory& trajectory, const Move& move, std::string& why) {
+    JointTrajectory t = trajectory;
+    const Eigen::VectorXd q = robot.jointPositions();
+    const double offset = t.positions.empty() ? 0.0 : (t.positions.front() - q).cwiseAbs().maxCoeff();
+    if (offset > parameters.max_rebase_offset) {
+      context.setSituation(now());
+      return moveTo(machine, context.toolPose(t.positions.back()), t.positions.back(), move, why);
+    }
+    if (!t.positions.empty()) t.positions.front() = q;
+    const MotionResult motion = robot.executeTrajectory(t);
+    if (!motion.ok)
+      why = "execution: " + motion.reason + (motion.body_a.empty() ? "" : " " + motion.body_a + "/" + motion.body_b);
+    else
+      last_trajectory = t;
+    return motion.ok;
+  }
+
+  bool gripper(double opening, std::string& why) {
+    const MotionResult motion = robot.moveGripper(opening);
+    if (!motion.ok) why = "gripper: " + motion.reason;
+    return motion.ok;
+  }
+
+  /// After a failed stage: go back to `retry` while attempts remain, else fail the machine.
+  void retryOrFail(StateMachine& machine, int& attempts, const std::string& retry, const std::string& why,
+                   PouringFailure failure) {
+    if (++attempts < parameters.max_attempts) {
+      machine.setOutcome("retry: " + why);
+      next = retry;
+      return;
+    }
+    result.failure = failure;
+    result.reason = why;
+    machine.fail(why);
+  }
+
+  void failWith(StateMachine& machine, PouringFailure failure, const std::string& why) {
+    result.failure = failure;
+    result.reason = why;
+    machine.fail(why);
+  }
+
+  // ---- Preparation (seed 001 Fig. 7 "Preparation") ---------------------------------------------
+
+  void planGrasp(StateMachine& m) {
+    grasp_situation = now();
+    context.setSituation(grasp_situation);
+    GraspRequest r;
+    r.parameters = parameters.grasp;
+    r.stack = stack();
+    r.store = request.store;
+    grasp = decant::planGrasp(context, r);
+    recordPlanning(m, grasp.report);
+    if (!grasp.report.ok())
+      return failWith(m, PouringFailure::Planning,
+                      std::string("grasp planning: ") + toString(grasp.report.status) + ": " + grasp.report.message);
+    next = "pregrasp";
+  }
+
+  void pregrasp(StateMachine& m) {
+    std::string why;
+    if (!gripper(grasp.approach_opening, why) ||
+        !moveTo(m, grasp.pregrasp_pose, grasp.pregrasp_joints, {}, why)) {
+      poisonGrasp(ExecutionStage::PreGrasp, why);
+      return retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
+    }
+    next = "grasp";
+  }
+
+  void graspSource(StateMachine& m) {
+    std::string why;
+    bool ok = execute(m, grasp.approach, around(), why) && gripper(grasp.close_opening, why);
+    if (ok && !robot.holding()) ok = false, why = "grasp: the gripper closed on nothing";
+    if (ok) {
+      situation.source_in_tool = grasp.source_in_tool;
+      // Lift off the table: the only path on which the held source may touch it.
+      ok = moveTo(m, raised(robot.toolPose(), parameters.lift_height), {}, offTable(), why);
+      lift = last_trajectory;
+      if (!ok) {
+        poisonGrasp(ExecutionStage::AfterGrasp, why);
+        return retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
+      }
+      next = "plan_pour";
+      return;
+    }
+    poisonGrasp(ExecutionStage::Grasp, why);
+    std::string ignored;
+    gripper(grasp.approach_opening, ignored);  // let go of whatever is in the hand
+    situation.source_in_tool.reset();
+    retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
+  }
+
+  /// The tilt flow control may need: where fill minus target would have flowed out, plus the
+  /// margin, or turned over for a material that may jam; at most turned over [rad].
+  double neededTilt(const PourPlan& plan) const {
+    const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
+    const double turned_over = turnOverTilt(plan.source_pose.linear(), edge.linear().col(0));
+    const MaterialModel& material = request.material;
+    if (material.kind != MaterialKind::Liquid &&
+        material.grain_diameter * parameters.jam_ratio > situation.source.inner.mouth_opening)
+      return turned_over;
+    const InnerVolume volume(situation.source);
+    const double fill = request.known_fill.value_or(volume.capacity() * material.bulk_density);
+    const double left = std::max(0.0, fill - request.target_amount) / material.bulk_density;
+    const Vec3 axis = tippingFrame(plan.source_edge).linear().col(0);
+    const double out = volume.onsetTilt(left, plan.source_pose.linear(), axis);
+    return std::min(turned_over, out + parameters.tilt_margin);
+  }
+
+  /// How far the source can tip about the plan's edge before IK or a collision stops it (up to
+  /// `needed`), in the planning world with the source held at the pouring joints [rad].
+  double reachableTilt(const PourPlan& plan, double needed) {
+    Situation held = pour_situation;
+    held.joints = plan.pour_joints;
+    context.setSituation(held);
+    const Pose edge_in_tool = grasp.source_in_tool * tippingFrame(plan.source_edge);
+    const Pose edge0 = plan.pour_pose * edge_in_tool;
+    Eigen::VectorXd q = plan.pour_joints;
+    double reached = 0.0;
+    for (double theta = parameters.tilt_check_step; theta <= needed + 1e-9; theta += parameters.tilt_check_step) {
+      Pose edge = edge0;
+      edge.linear() = edge0.linear() * Eigen::AngleAxisd(theta, Vec3::UnitX()).toRotationMatrix();
+      const IkResult ik = context.solveIk(edge * edge_in_tool.inverse(), q, seeds.nextWord());
+      if (!ik.ok() || (ik.q - q).cwiseAbs().maxCoeff() > parameters.path.max_joint_step ||
+          !context.stateValid(ik.q, held.gripper_opening))
+        break;
+      q = ik.q;
+      reached = theta;
+    }
+    return reached;
+  }
+
+  void planPour(StateMachine& m) {
+    pour_situation = now();
+    PourParameters k = parameters.pour;
+    const Vec3 mouth = situation.source.mouthCentre();
+    const double radius = std::sqrt(InnerVolume(situation.source).footprintArea() / kPi);  // equivalent inner radius
+    if (mouth.head<2>().norm() > parameters.offcentre_share * radius) {
+      const double offset = std::atan2(mouth.y(), mouth.x());
+      k.source_window = Eigen::Vector2d(offset - parameters.offcentre_window, offset + parameters.offcentre_window);
+    }
+    // After a re-grasp the mouth should stand where the narrowed window wants it; when it does not,
+    // pouring over an inner rim beats giving up.
+    const bool relax = regrasp_used && k.source_window != parameters.pour.source_window;
+    if (planPourRising(m, k) || !relax) return afterPourPlanning(m);
+    k.source_window = parameters.pour.source_window;
+    planPourRising(m, k);
+    afterPourPlanning(m);
+  }
+
+  /// Plans the pouring location with `k`, checks the tilt range, and rises while the arm or the
+  /// scene cuts the tilt short (see PouringParameters); keeps the best plan in `pour`. True when a
+  /// plan was found.
+  bool planPourRising(StateMachine& m, PourParameters k) {
+    // Plan, check the tilt range, and rise while the arm or the scene cuts the tilt short.
+    PourPlan best;
+    PourParameters best_parameters = k;
+    double best_tilt = -1.0;
+    for (double raise = k.raise; raise <= parameters.max_raise + 1e-9; raise += parameters.raise_step) {
+      k.raise = raise;
+      context.setSituation(pour_situation);
+      PourRequest r;
+      r.parameters = k;
+      r.stack = stack();
+      r.store = request.store;
+      PourPlan plan = decant::planPour(context, r);
+      recordPlanning(m, plan.report);
+      if (!plan.report.ok()) {
+        if (best_tilt < 0.0) best = plan;
+        break;  // higher locations are no easier to reach
+      }
+      // Checked up to turned over, so that flow control may tilt past the need when it must.
+      const double needed = neededTilt(plan);
+      const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
+      const double reached = reachableTilt(plan, turnOverTilt(plan.source_pose.linear(), edge.linear().col(0)));
+      if (best_tilt < 0.0 || std::min(reached, needed) > std::min(best_tilt, needed) + 1e-9)
+        best = plan, best_tilt = reached, best_parameters = k;
+      if (reached + parameters.tilt_check_step > needed) break;
+    }
+    pour = best;
+    pour_parameters = best_parameters;
+    pour_tilt = best_tilt;
+    return pour.report.ok();
+  }
+
+  /// What follows the pouring-location planning: pre-pour, a re-grasp, or failure.
+  void afterPourPlanning(StateMachine& m) {
+    if (pour.report.ok()) {
+      if (request.spreading) {
+        const SpreadingPlan plan = planSpreading(pour_situation, spreading_points, parameters.spreading);
+        if (!plan.report.ok()) return failWith(m, PouringFailure::Planning, "spreading pattern: " + plan.report.message);
+      }
+      next = "prepour";
+      return;
+    }
+    const std::string why = std::string("pouring location planning: ") + toString(pour.report.status) + ": " + pour.report.message;
+    if (pour.report.status == PlannerStatus::Infeasible || pour.report.status == PlannerStatus::NoIkSolution) {
+      if (regrasp_used) {
+        // Needing a second re-grasp: the re-grasp was bad (REFERENCE §1 assessment rules).
+        poisonRegrasp("re-grasp executed twice");
+        return failWith(m, PouringFailure::Planning, why + " (after a re-grasp)");
+      }
+      if (result.regrasps < parameters.max_regrasps) {
+        next = "regrasp";
+        return;
+      }
+    }
+    failWith(m, PouringFailure::Planning, why);
+  }
+
+  void doRegrasp(StateMachine& m) {
+    // The re-grasp planner starts from the source standing on the table in the hand: back down
+    // from the lift onto the place it was grasped at.
+    std::string why;
+    if (!execute(m, lift.reversed(), offTable(), why))
+      return failWith(m, PouringFailure::Execution, "re-grasp: back onto the table: " + why);
+    regrasp_situation = now();
+    context.setSituation(regrasp_situation);
+    RegraspRequest r;
+    r.parameters = parameters.regrasp;
+    r.stack = stack();
+    r.store = request.store;
+    regrasp = planRegrasp(context, r);
+    recordPlanning(m, regrasp.report);
+    if (!regrasp.report.ok())
+      return failWith(m, PouringFailure::Planning,
+                      std::string("re-grasp planning: ") + toString(regrasp.report.status) + ": " + regrasp.report.message);
+    regrasp_used = true;
+    ++result.regrasps;
+    // Put the source down turned by theta_put, release it and withdraw (seed 001 §7.2.4).
+    bool ok = moveTo(m, raised(robot.toolPose(), parameters.lift_height), {}, offTable(), why) &&
+              reach(m, regrasp.above_joints, why) &&
+              moveTo(m, raised(regrasp.put_pose, parameters.put_clearance), {}, offTable(), why) &&
+              gripper(grasp.approach_opening, why);
+    if (ok) {
+      situation.source_in_tool.reset();
+      situation.source_pose = regrasp.put_source_pose;
+      place_source_pose = regrasp.put_source_pose;
+      ok = moveTo(m, regrasp.withdraw_pose, regrasp.withdraw_joints, around(), why);
+    }
+    if (!ok) return failWith(m, PouringFailure::Execution, "re-grasp motion: " + why);
+    next = "plan_grasp";
+  }
+
+  void prepour(StateMachine& m) {
+    std::string why;
+    if (moveTo(m, pour.prepour_pose, pour.prepour_joints, {}, why) && execute(m, pour.lowering, {}, why)) {
+      next = kEndState;
+      return;
+    }
+    poisonPour(ExecutionStage::PrePour, why);
+    retryOrFail(m, pour_attempts, "plan_pour", why, PouringFailure::Execution);
+  }
+
+  // ---- Flow control --------------------------------------------------------------------------
+
+  std::shared_ptr<StateMachine> makeFlow() {
+    FlowControlRequest f;
+    f.target_amount = request.target_amount;
+    f.max_duration = request.max_flow_duration;
+    f.source = situation.source;
+    f.receiver = situation.receiver;
+    f.receiver_pose = situation.receiver_pose;
+    f.table_height = topHeight(situation.table);
+    f.material = request.material;
+    f.source_in_tool = grasp.source_in_tool;
+    f.edge_in_source = pour.source_edge;
+    f.known_fill = request.known_fill;
+    if (pour_tilt >= 0.0) f.tilt_limit = pour_tilt;
+    f.use_onset = request.use_onset;
+    f.selector = request.selector;
+    f.phi_learner = request.phi_learner;
+    f.spreading_points = spreading_points;
+    if (request.spreading) f.skills = {"tipping"};
+    f.seed = seeds.nextWord();
+    flow = std::make_unique<FlowController>(robot, f, parameters.flow);
+    clock.delegateTo(flow.get());
+    return flow->machine();
+  }
+
+  // ---- Post process (seed 001 Fig. 7 "Post Proc") --------------------------------------------
+
+  void postpour(StateMachine& m) {
+    clock.delegateTo(nullptr);
+    std::string why;
+    // Back up, up to where the lift after the grasp ended, and that lift backwards: the source
+    // goes back where it was grasped (after a re-grasp: where it was put) as it came.
+    const bool ok = (execute(m, pour.lowering.reversed(), {}, why) || (why = "back up: " + why, false)) &&
+                    (reach(m, lift.positions.back(), why) || (why = "to above the place: " + why, false)) &&
+                    (execute(m, lift.reversed(), offTable(), why) || (why = "down to the place: " + why, false));
+    if (!ok) {
+      poisonPour(ExecutionStage::PostPour, why);
+      return failWith(m, PouringFailure::Execution, "post-pour: " + why);
+    }
+    next = "release";
+  }
+
+  void release(StateMachine& m) {
+    std::string why;
+    if (!gripper(grasp.approach_opening, why) || robot.holding())
+      return failWith(m, PouringFailure::Execution, "release: " + (why.empty() ? std::string("still holding") : why));
+    situation.source_in_tool.reset();
+    situation.source_pose = place_source_pose;
+    next = "postgrasp";
+  }
+
+  void postgrasp(StateMachine& m) {
+    // The source stands where it was grasped, so the way back is to the grasp's pre-grasp pose.
+    std::string why;
+    if (!moveTo(m, grasp.pregrasp_pose, grasp.pregrasp_joints, around(), why))
+      return failWith(m, PouringFailure::Execution, "post-grasp: " + why);
+    next = kEndState;
+  }
+
+  // ---- Machines ------------------------------------------------------------------------------
+
+  /// A state whose entry runs `action` and whose pairs follow the `next` it chose.
+  void step(StateMachine& machine, const std::string& name, void (Impl::*action)(StateMachine&),
+            const std::vector<std::string>& targets) {
+    StateBuilder& b = machine.state(name);
+    b.entry([this, &machine, action] {
+      next.clear();
+      (this->*action)(machine);
+    });
+    for (const std::string& target : targets) b.when([this, target] { return next == target; }, target);
+  }
+
+  void build() {
+    preparation = std::make_shared<StateMachine>("preparation");
+    step(*preparation, "plan_grasp", &Impl::planGrasp, {"pregrasp"});
+    step(*preparation, "pregrasp", &Impl::pregrasp, {"grasp", "plan_grasp"});
+    step(*preparation, "grasp", &Impl::graspSource, {"plan_pour", "plan_grasp"});
+    step(*preparation, "plan_pour", &Impl::planPour, {"prepour", "regrasp"});
+    step(*preparation, "regrasp", &Impl::doRegrasp, {"plan_grasp"});
+    step(*preparation, "prepour", &Impl::prepour, {kEndState, "plan_pour"});
+
+    post = std::make_shared<StateMachine>("post_proc");
+    step(*post, "postpour", &Impl::postpour, {"release"});
+    step(*post, "release", &Impl::release, {"postgrasp"});
+    step(*post, "postgrasp", &Impl::postgrasp, {kEndState});
+
+    top = std::make_shared<StateMachine>("pouring");
+    top->state("preparation").sub(preparation, "flow_ctrl");
+    top->state("flow_ctrl").sub(std::function<std::shared_ptr<StateMachine>()>([this] { return makeFlow(); }), "post_proc");
+    top->state("post_proc").sub(post, kEndState);
+  }
+
+  /// Stores every plan of a finished pour as an experience (seed 001 §7.4).
+  void storeSuccesses() {
+    if (request.store == nullptr) return;
+    ExperienceStore& store = *request.store;
+    const std::string& robot_name = situation.robot;
+    const std::string& container = situation.source.name;
+    context.setSituation(grasp_situation);
+    reportSuccess(store, GraspProblem(context, parameters.grasp), grasp.parameters, grasp.score, robot_name, container);
+    context.setSituation(pour_situation);
+    reportSuccess(store, PourProblem(context, pour_parameters), pour.parameters, pour.score, robot_name, container);
+    if (regrasp_used) {
+      context.setSituation(regrasp_situation);
+      reportSuccess(store, RegraspProblem(context, parameters.regrasp), regrasp.parameters, regrasp.score, robot_name,
+                    container);
+    }
+    for (const PathRecord& path : paths) {
+      context.setSituation(path.situation);
+      reportSuccess(store, PathProblem(context, path.request), path.plan.parameters, path.plan.score, robot_name, "");
+    }
+  }
+};
+
+PouringProcedure::PouringProcedure(RobotInterface& robot, PlannerContext& context, const Situation& situation,
+                                   PouringRequest request, PouringParameters parameters) {
+  require(std::isfinite(request.target_amount) && request.target_amount > 0.0, "request.target_amount",
+          "must be a positive mass [kg]");
+  require(std::isfinite(request.max_flow_duration) && request.max_flow_duration > 0.0, "request.max_flow_duration",
+          "must be positive [s]");
+  require(!request.known_fill || (std::isfinite(*request.known_fill) && *request.known_fill >= 0.0),
+          "request.known_fill", "must be a non-negative mass [kg]");
+  require(request.material.bulk_density > 0.0, "request.material", "needs a positive bulk density");
+  require(!situation.source_in_tool, "situation.source_in_tool", "the procedure starts with nothing held");
+  require(parameters.max_attempts >= 1, "parameters.max_attempts", "must be at least 1");
+  require(parameters.max_regrasps >= 0, "parameters.max_regrasps", "must not be negative");
+  require(std::isfinite(parameters.lift_height) && parameters.lift_height >= 0.0, "parameters.lift_height",
+          "must be a non-negative length [m]");
+  require(std::isfinite(parameters.plan_time_limit) && parameters.plan_time_limit > 0.0, "parameters.plan_time_limit",
+          "must be positive [s]");
+  requireValidSituation(situation, context.model());
+  impl_ = std::make_unique<Impl>(robot, context, situation, std::move(request), std::move(parameters));
+  impl_->build();
+}
+
+PouringProcedure::~PouringProcedure() = default;
+
+PouringResult PouringProcedure::run() {
+  Impl& s = *impl_;
+  s.result = PouringResult{};
+  const double start = s.robot.time();
+  const MachineStatus status = s.top->run(s.clock, s.result.trace, s.parameters.flow.control_step);
+  s.result.duration = s.robot.time() - start;
+  s.result.poured = s.robot.pouredAmount();
+  if (s.flow) s.result.flow = s.flow->result();
+  // The innermost failed visit: children are entered after their parents.
+  for (const TraceEntry& e : s.result.trace.entries())
+    if (e.failed) s.result.failed_state = e.machine + "/" + e.state;
+  if (status != MachineStatus::Ended) {
+    if (s.result.failure == PouringFailure::None) {
+      // Failed outside the procedure's own actions: in flow control, or the robot stopped.
+      s.result.failure = s.flow && s.result.failed_state.find("flow_ctrl") != std::string::npos
+                             ? PouringFailure::FlowControl
+                             : PouringFailure::Execution;
+      s.result.reason = s.top->failureReason();
+      if (s.result.failure == PouringFailure::FlowControl) s.poisonPour(ExecutionStage::FlowControl, s.result.reason);
+    }
+    return s.result;
+  }
+  if (!s.result.flow.target_reached) {
+    s.result.failure = PouringFailure::FlowControl;
+    s.result.reason = "flow control ended without the target: " +
+                      (s.result.flow.failure.empty() ? std::string("t_max") : s.result.flow.failure);
+    s.poisonPour(ExecutionStage::FlowControl, s.result.reason);
+    return s.result;
+  }
+  s.result.success = true;
+  s.storeSuccesses();
+  return s.result;
+}
+
+}  // namespace decant

@@ -1,0 +1,382 @@
+// The general flow controller "Flow Ctrl" (seed 001 §5.2.4, Fig. 7) against the real simulated
+// robot on the shipped iiwa14 scene: selection and learning, the Common stop, head-height
+// control, spreading, failures, determinism, and the onset controller against plain tipping.
+
+#include "decant/skills/flow_controller.hpp"
+
+#include "decant/core/error.hpp"
+#include "decant/core/units.hpp"
+#include "flow_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <string>
+
+namespace decant {
+namespace {
+
+using testing::capacityMass;
+using testing::flowRequest;
+using testing::inOrder;
+using testing::makeRobot;
+using testing::PourScene;
+using testing::pourScene;
+using testing::RecordingClock;
+using testing::statesOf;
+
+constexpr double kRiceFill = 0.15;
+constexpr double kPeasFill = 0.20;
+// The tall jam bottles are poured from 0.14 m above the receiver's mouth: from the planner's
+// default 0.03 m the arm's elbow meets the table before the bottle turns over.
+constexpr double kJamRaise = 0.14;
+
+const PourScene& scene(const std::string& container) {
+  const PourScene& s = pourScene(container, container.rfind("bottle_jam", 0) == 0 ? kJamRaise : 0.03);
+  EXPECT_TRUE(s.ok) << container << ": " << s.message;
+  return s;
+}
+
+TEST(FlowController, PoursTheTargetWithTippingAndEndsBackAtZero) {
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "rice", kRiceFill, 51);
+  const double target = 0.06;
+  FlowController controller(*robot, flowRequest(s, "rice", kRiceFill, target, 30.0));
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  ASSERT_EQ(r.status, MachineStatus::Ended) << r.failure;
+  EXPECT_TRUE(r.target_reached);
+  EXPECT_NEAR(r.poured, target, 0.005);
+  EXPECT_NEAR(robot->truth().in_receiver, target, 0.005);
+  EXPECT_NEAR(robot->pouringAngle(), 0.0, 1e-3);
+  EXPECT_GE(r.selections, 1);
+  EXPECT_EQ(r.skills_used.front(), "tipping");  // initial means 1.0 / 0.5 / 0.5 (REFERENCE §2)
+  EXPECT_TRUE(inOrder(statesOf(trace, "flow_ctrl"), {"start", "select", "tipping", "stop"})) << trace.toJson();
+  EXPECT_FALSE(trace.visits("flow_ctrl/headctrl/control").empty());  // the parallel thread ran
+  ASSERT_TRUE(r.predicted_onset.has_value());
+  EXPECT_GT(r.max_theta, *r.predicted_onset - 0.05);
+  EXPECT_GT(r.duration, 1.0);
+  // The last run is credited: tipping learnt a positive score.
+  ASSERT_EQ(r.skill_scores.size(), r.skills_used.size());
+  EXPECT_GT(r.skill_scores.back(), 0.0);
+  EXPECT_GE(controller.selector().updateCounts()[0], 1);
+}
+
+TEST(FlowController, PatienceEndsAJammedTippingBackToSelect) {
+  const PourScene& s = scene("bottle_jam_b3");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "peas", kPeasFill, 52);
+  FlowControlRequest request = flowRequest(s, "peas", kPeasFill, 0.1, 30.0);
+  request.skills = {"tipping"};
+  FlowController controller(*robot, request);
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  EXPECT_EQ(r.status, MachineStatus::TimedOut);
+  EXPECT_FALSE(r.target_reached);
+  // Each tipping run ended by its noflowin(5) patience ([END]) and went back to the selection.
+  const std::vector<TraceEntry> runs = trace.visits("flow_ctrl/tipping");
+  ASSERT_GE(runs.size(), 2u) << trace.toJson();
+  EXPECT_EQ(runs.front().outcome, "select");
+  EXPECT_GE(runs.front().duration(), 5.0);
+  const std::vector<std::string> sequence = statesOf(trace, "flow_ctrl");
+  EXPECT_TRUE(inOrder(sequence, {"start", "select", "tipping", "select", "tipping", "stop"})) << trace.toJson();
+  // The patience fired in find_flow or pour with no flow for 5 s.
+  bool patience = false;
+  for (const TraceEntry& e : trace.entries())
+    if (e.machine == "flow_ctrl/tipping" && (e.state == "find_flow" || e.state == "pour") && e.outcome == kEndState)
+      patience = true;
+  EXPECT_TRUE(patience) << trace.toJson();
+}
+
+TEST(FlowController, SkillSelectionSwitchesAwayFromAJammedTipping) {
+  const PourScene& s = scene("bottle_jam_b3");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "peas", kPeasFill, 53);
+  SkillSelector selector = SkillSelector::flowControl();
+  FlowControlRequest request = flowRequest(s, "peas", kPeasFill, 0.1, 40.0);
+  request.selector = &selector;
+  request.seed = 3;
+  FlowController controller(*robot, request);
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  ASSERT_NE(r.status, MachineStatus::Failed) << r.failure;
+  ASSERT_GE(r.skills_used.size(), 2u) << trace.toJson();
+  EXPECT_EQ(r.skills_used.front(), "tipping");
+  EXPECT_NE(std::find_if(r.skills_used.begin() + 1, r.skills_used.end(), [](const std::string& k) { return k != "tipping"; }),
+            r.skills_used.end())
+      << "after tipping jammed, shaking was never tried";
+  EXPECT_LT(selector.means()[selector.indexOf("tipping")], 1.0);  // the jammed run scored ~0
+  EXPECT_GT(r.poured, 0.0);
+}
+
+TEST(FlowController, ShakingBReportsEveryBoutToThePhiLearner) {
+  const PourScene& s = scene("bottle_jam_b3");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "peas", kPeasFill, 54);
+  OnlineParameterLearner learner = OnlineParameterLearner::shakingAxis(7);
+  FlowControlRequest request = flowRequest(s, "peas", kPeasFill, 0.1, 25.0);
+  request.skills = {"shaking_b"};
+  request.phi_learner = &learner;
+  FlowController controller(*robot, request);
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  ASSERT_NE(r.status, MachineStatus::Failed) << r.failure;
+  ASSERT_GE(r.phi_reports.size(), 3u) << trace.toJson();
+  EXPECT_GE(learner.trials(), static_cast<long>(r.phi_reports.size()));
+  for (const PhiReport& p : r.phi_reports) {
+    EXPECT_GE(p.phi, 0.0);
+    EXPECT_LE(p.phi, 0.5 * kPi);
+    EXPECT_GE(p.seconds, 0.5);
+  }
+  // Different individuals were tried (CMA-ES samples around pi/4 with std 1.0).
+  EXPECT_GT(std::abs(r.phi_reports[0].phi - r.phi_reports[1].phi), 1e-6);
+  EXPECT_GT(learner.bestScore(), -std::numeric_limits<double>::infinity());
+}
+
+TEST(FlowController, CommonStopEndsAtTmaxWithTheBackRotation) {
+  const PourScene& s = scene("bottle_jam_b3");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "peas", kPeasFill, 55);
+  FlowController controller(*robot, flowRequest(s, "peas", kPeasFill, 0.1, 6.0));
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  EXPECT_EQ(r.status, MachineStatus::TimedOut);
+  EXPECT_FALSE(r.target_reached);
+  const std::vector<TraceEntry> stops = trace.visits("flow_ctrl/stop");
+  ASSERT_EQ(stops.size(), 1u);
+  EXPECT_NEAR(stops[0].enter_time - trace.visits("flow_ctrl/start").front().enter_time, 6.0, 0.021);
+  EXPECT_EQ(stops[0].outcome, "t_max");
+  EXPECT_LE(r.duration, 6.0 + r.max_theta / (0.1 * kPi) + 0.5);
+  EXPECT_NEAR(robot->pouringAngle(), 0.0, 1e-3);
+}
+
+TEST(FlowController, ACollisionEndsFlowControlAsFailed) {
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  // A box where the empty cup's base swings to at theta = 0.9 rad about the edge.
+  const Pose edge = s.pour.source_pose * tippingFrame(s.pour.source_edge);
+  const Vec3 base = s.pour.source_pose.translation();
+  const Vec3 swung = edge.translation() + Eigen::AngleAxisd(0.9, edge.linear().col(0)) * (base - edge.translation());
+  SceneObject box;
+  box.name = "box";
+  box.pose = Pose::Identity();
+  box.pose.translation() = swung;
+  CollisionShape cube;
+  cube.name = "cube";
+  cube.shape = Shape::box(0.04, 0.04, 0.04);
+  box.shapes.push_back(cube);
+  auto robot = makeRobot(s, "rice", 0.0, 56, {box});
+  FlowControlRequest request = flowRequest(s, "rice", 0.0, 0.05, 20.0);
+  request.skills = {"tipping"};
+  FlowController controller(*robot, request);
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  EXPECT_EQ(r.status, MachineStatus::Failed);
+  EXPECT_NE(r.failure.find("collision"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("box"), std::string::npos) << r.failure;
+  EXPECT_TRUE(robot->truth().collided);
+  EXPECT_LT(r.max_theta, 0.9);
+  bool failed_entry = false;
+  for (const TraceEntry& e : trace.entries()) failed_entry = failed_entry || e.failed;
+  EXPECT_TRUE(failed_entry);
+}
+
+TEST(FlowController, ArmRefusalsBecomeTheTiltLimitAndFlowControlCarriesOn) {
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  // An arm whose velocity control refuses joint steps above 1 mrad ("ik"): it cannot tilt at 0.1 pi rad/s.
+  auto robot = makeRobot(s, "rice", kRiceFill, 60, {}, 0.001);
+  FlowControlRequest request = flowRequest(s, "rice", kRiceFill, 0.05, 7.0);
+  request.skills = {"tipping"};
+  request.use_onset = false;  // full speed from the start
+  FlowController controller(*robot, request);
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  EXPECT_EQ(r.status, MachineStatus::TimedOut) << r.failure;  // not failed: the limit is remembered
+  EXPECT_TRUE(r.tilt_limited);
+  EXPECT_LT(r.tilt_limit, 0.05);
+  EXPECT_LE(r.max_theta, r.tilt_limit + 1e-9);
+  EXPECT_GT(r.refusals, 0);
+  // At its limit with no flow, tipping's patience returned to the selection at least once.
+  EXPECT_GE(trace.visits("flow_ctrl/tipping").size(), 2u) << trace.toJson();
+  EXPECT_NEAR(robot->pouringAngle(), 0.0, 1e-3);
+}
+
+TEST(FlowController, HeadControlMovesTheEdgeToItsTargetAtItsSpeedLimit) {
+  const PourScene& s = scene("bottle_jam_b3");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "peas", kPeasFill, 57);
+  FlowControlRequest request = flowRequest(s, "peas", kPeasFill, 0.1, 4.0);
+  request.skills = {"tipping"};
+  const double start = robot->toolPose().translation().z();  // the edge moves with the tool
+  const Pose edge0 = robot->toolPose() * s.grasp.source_in_tool * tippingFrame(s.pour.source_edge);
+  request.head_target_height = edge0.translation().z() + 0.03;
+  FlowController controller(*robot, request);
+  Trace trace;
+  RecordingClock clock(controller.clock(), *robot);
+  controller.machine()->run(clock, trace, 0.02, 30.0);
+  const FlowControlResult r = controller.result();
+  ASSERT_NE(r.status, MachineStatus::Failed) << r.failure;
+  EXPECT_GT(robot->toolPose().translation().z(), start + 0.025);   // 4 s at 0.02 m/s reach 0.03 m less the ramp
+  EXPECT_LE(clock.maxVerticalSpeed(), 0.02 + 2e-3);                 // REFERENCE §2: 0.02 m/s
+  EXPECT_NEAR(robot->edgePose().translation().z(), edge0.translation().z() + 0.03, 0.006);
+}
+
+TEST(FlowController, HeadControlNeverBringsTheSourceCloserToTheTableThanTheClearance) {
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  // Nothing below the held cup but the table (the receiver taken away), an empty cup (no flow),
+  // a head target at the table top, and tipping slowed to a crawl so that the arm stays clear of
+  // the table while the cup descends: the descent must stop at the clearance.
+  PourScene away = s;
+  away.at_pour.receiver_pose.translation().x() += 1.0;
+  auto robot = makeRobot(away, "rice", 0.0, 61);
+  FlowControlRequest request = flowRequest(away, "rice", 0.0, 0.05, 6.0);
+  request.skills = {"tipping"};
+  request.head_target_height = s.table_height;
+  FlowControlParameters parameters;
+  parameters.max_tilt_velocity = 0.001;
+  parameters.pour_tilt_velocity = 0.001;
+  parameters.table_clearance = 0.03;  // the hand beside the cup hangs lower than the cup's base
+  FlowController controller(*robot, request, parameters);
+  const Eigen::AlignedBox3d box = s.at_pour.source.bounding_box;
+  auto lowest = [&] {
+    double low = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 8; ++i)
+      low = std::min(low, (robot->sourcePose() * box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(i))).z());
+    return low;
+  };
+  const double start = lowest();
+  double low = start;
+  Trace trace;
+  RecordingClock clock(controller.clock(), *robot, [&] { low = std::min(low, lowest()); });
+  controller.machine()->run(clock, trace, parameters.control_step, 60.0);
+  const FlowControlResult r = controller.result();
+  ASSERT_NE(r.status, MachineStatus::Failed) << r.failure;
+  EXPECT_GT(start - s.table_height, parameters.table_clearance + 0.015);  // it had room to descend
+  EXPECT_GE(low, s.table_height + parameters.table_clearance - 1e-3);
+  EXPECT_LT(low, s.table_height + parameters.table_clearance + 0.005);  // and went down to it
+}
+
+TEST(FlowController, SpreadingFollowsThePointsWhileTippingAlone) {
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "rice", kRiceFill, 58);
+  const Pose edge0 = robot->toolPose() * s.grasp.source_in_tool * tippingFrame(s.pour.source_edge);
+  // Along the tipping axis (level), so the stream stays over the receiver and the hand off its rim.
+  Vec3 along = edge0.linear().col(0);
+  along.z() = 0.0;
+  along.normalize();
+  FlowControlRequest request = flowRequest(s, "rice", kRiceFill, 0.08, 30.0);
+  request.skills = {"shaking_a", "shaking_b"};  // spreading uses tipping regardless (seed 001 §5.4)
+  request.spreading_points = {edge0.translation() + 0.01 * along, edge0.translation() + 0.02 * along};
+  FlowController controller(*robot, request);
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  ASSERT_NE(r.status, MachineStatus::Failed) << r.failure;
+  for (const std::string& k : r.skills_used) EXPECT_EQ(k, "tipping");
+  EXPECT_TRUE(r.target_reached);
+  EXPECT_EQ(r.spreading_points_reached, 2);
+  const Vec3 moved = robot->edgePose().translation() - edge0.translation();
+  EXPECT_NEAR(moved.dot(along), 0.02, 0.006);
+  EXPECT_NEAR(moved.z(), 0.0, 0.003);  // the height stayed head control's
+}
+
+TEST(FlowController, SameSeedGivesTheSameTrace) {
+  const PourScene& s = scene("bottle_jam_b4");
+  ASSERT_TRUE(s.ok);
+  std::string json[2];
+  double poured[2];
+  for (int k = 0; k < 2; ++k) {
+    auto robot = makeRobot(s, "peas", kPeasFill, 59);
+    FlowControlRequest request = flowRequest(s, "peas", kPeasFill, 0.05, 12.0);
+    request.seed = 17;
+    FlowController controller(*robot, request);
+    Trace trace;
+    poured[k] = controller.run(trace).poured;
+    json[k] = trace.toJson();
+  }
+  EXPECT_EQ(json[0], json[1]);
+  EXPECT_EQ(poured[0], poured[1]);
+}
+
+TEST(FlowController, TheOnsetControllerAtLeastHalvesTheOvershootAtASmallTarget) {
+  // Seed 001 §8.1.1: tipping overshoots the small target 0.1 because flow keeps arriving after the
+  // stop is decided. The receiver's scale sees the stream land after its free fall from the lip
+  // (LandingDelayRobot; the simulator alone credits it at once), so material in flight arrives
+  // after the stop; the onset controller slows down before the predicted onset and anticipates
+  // the stop by flow * lead time. Overshoot is measured on the ground truth.
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  const double target = 0.1 * capacityMass(s, "rice");
+  const std::uint64_t seeds[] = {61, 62, 63, 64};
+  double overshoot[2] = {0.0, 0.0};
+  for (int onset = 0; onset < 2; ++onset) {
+    for (std::uint64_t seed : seeds) {
+      auto robot = makeRobot(s, "rice", kRiceFill, seed);
+      const double fall = robot->edgePose().translation().z() - s.at_pour.receiver_pose.translation().z();
+      testing::LandingDelayRobot scale(*robot, std::sqrt(2.0 * fall / kGravity));
+      FlowControlRequest request = flowRequest(s, "rice", kRiceFill, target, 30.0);
+      request.use_onset = onset == 1;
+      request.skills = {"tipping"};
+      FlowController controller(scale, request);
+      Trace trace;
+      const FlowControlResult r = controller.run(trace);
+      ASSERT_EQ(r.status, MachineStatus::Ended) << r.failure;
+      overshoot[onset] += std::abs(robot->truth().in_receiver - target) / 4.0;
+    }
+  }
+  EXPECT_GT(overshoot[0], 0.0015) << "plain tipping was expected to overshoot by the material in flight";
+  EXPECT_LE(overshoot[1], 0.5 * overshoot[0]) << "plain " << overshoot[0] << " kg, onset " << overshoot[1] << " kg";
+}
+
+TEST(FlowController, MisuseNamesTheArgument) {
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "rice", kRiceFill, 1);
+  const FlowControlRequest good = flowRequest(s, "rice", kRiceFill, 0.05, 10.0);
+  auto expectArgument = [&](FlowControlRequest request, const std::string& argument) {
+    try {
+      FlowController controller(*robot, request);
+      ADD_FAILURE() << "expected InvalidArgument naming " << argument;
+    } catch (const InvalidArgument& e) {
+      EXPECT_EQ(e.argument(), argument) << e.what();
+    }
+  };
+  FlowControlRequest r = good;
+  r.skills = {"tipping", "juggling"};
+  expectArgument(r, "request.skills");
+  r = good;
+  r.skills = {};
+  expectArgument(r, "request.skills");
+  r = good;
+  r.max_duration = 0.0;
+  expectArgument(r, "request.max_duration");
+  r = good;
+  r.target_amount = std::nan("");
+  expectArgument(r, "request.target_amount");
+  r = good;
+  r.receiver.inner = InnerGeometry{};
+  expectArgument(r, "request.receiver");
+  r = good;
+  r.fixed_phi = -0.1;
+  expectArgument(r, "request.fixed_phi");
+  SkillSelector two({"tipping", "shaking_a"}, {1.0, 0.5});
+  r = good;
+  r.selector = &two;  // knows no shaking_b
+  expectArgument(r, "request.selector");
+  FlowControlParameters p;
+  p.head_speed = 0.0;
+  try {
+    FlowController controller(*robot, good, p);
+    ADD_FAILURE();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), "parameters.head_speed");
+  }
+}
+
+}  // namespace
+}  // namespace decant
