@@ -8,11 +8,13 @@ add_library(decant_bench STATIC
   bench_experience.cpp
   bench_warmstart.cpp
   bench_planners.cpp
-  bench_tactile.cpp)
+  bench_tactile.cpp
+  bench_success.cpp
+  bench_flow.cpp)
 target_include_directories(decant_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant_bench
   PUBLIC decant::core
-  PRIVATE decant::model decant::kinematics decant::collision decant::validation decant::learners decant::planners decant::tactile decant::sim
+  PRIVATE decant::model decant::kinematics decant::collision decant::validation decant::learners decant::planners decant::tactile decant::skills decant::sim
           decant_kdl)
 target_compile_options(decant_bench PRIVATE ${DECANT_WARNINGS})
 

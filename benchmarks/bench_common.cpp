@@ -135,6 +135,12 @@ Json& Json::set(const std::string& key, const std::vector<Json>& values) {
   return raw(key, text + "]");
 }
 
+Json& Json::set(const std::string& key, const std::vector<double>& values) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) text += (i ? ", " : "") + Json().set("v", values[i]).fields_[0].second;
+  return raw(key, text + "]");
+}
+
 std::string Json::dump() const {
   std::string text = "{";
   for (std::size_t i = 0; i < fields_.size(); ++i)

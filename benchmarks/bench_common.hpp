@@ -58,6 +58,8 @@ public:
   Json& set(const std::string& key, const Json& value);
   /// Sets key to an array of objects.
   Json& set(const std::string& key, const std::vector<Json>& values);
+  /// Sets key to an array of numbers (non-finite ones as null).
+  Json& set(const std::string& key, const std::vector<double>& values);
   /// Serialised text on one line.
   std::string dump() const;
 

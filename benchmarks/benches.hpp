@@ -23,5 +23,9 @@ int runWarmstartBench(const std::vector<std::string>& args, std::ostream& out);
 int runPlannersBench(const std::vector<std::string>& args, std::ostream& out);
 /// `decant bench tactile ...`: mass estimation, reactive grasping, rigidity and tactile servo; returns the exit code.
 int runTactileBench(const std::vector<std::string>& args, std::ostream& out);
+/// `decant bench success`: the whole pouring procedure on random simulated scenes (seed 001 Table 3).
+int runSuccessBench(const std::vector<std::string>& args, std::ostream& out);
+/// `decant bench flow`: shaking skills (seed 001 Table 2), skill selection, phi learning and accuracy in simulation.
+int runFlowBench(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace decant::bench

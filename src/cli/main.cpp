@@ -19,7 +19,7 @@ constexpr int kExitUsage = 2;
 constexpr int kExitModelError = 3;
 
 #ifdef DECANT_WITH_BENCH
-constexpr const char* kBenchNames = "expects ik, collision, cmaes, experience, warmstart, planners or tactile";
+constexpr const char* kBenchNames = "expects ik, collision, cmaes, experience, warmstart, planners, tactile, success or flow";
 #endif
 
 void usage(std::ostream& out) {
@@ -41,6 +41,11 @@ void usage(std::ostream& out) {
          "      valid rate, time and evaluations of every planner on random situations, cold and warm\n"
          "  bench tactile [--quick] [--json FILE]\n"
          "      mass estimation, reactive grasping, rigidity estimation and the tactile servo in simulation\n"
+         "  bench success [--robot NAME] [--trials N] [--seed S] [--episodes E] [--quick] [--verbose]\n"
+         "                [--json FILE] [--markdown FILE]\n"
+         "      the whole pouring procedure on random simulated scenes (seed 001 Table 3)\n"
+         "  bench flow [--robot NAME] [--quick] [--json FILE]\n"
+         "      flow control in simulation: shaking skills, skill selection, phi learning, accuracy\n"
 #endif
          "  models list [--dir DIR]    list the robots, containers, materials and scenes\n"
          "  models check [--dir DIR]   load and validate every model; exit 3 on the first bad one\n"
@@ -111,6 +116,8 @@ int main(int argc, char** argv) {
       if (rest[0] == "warmstart") return decant::bench::runWarmstartBench(options, std::cout);
       if (rest[0] == "planners") return decant::bench::runPlannersBench(options, std::cout);
       if (rest[0] == "tactile") return decant::bench::runTactileBench(options, std::cout);
+      if (rest[0] == "success") return decant::bench::runSuccessBench(options, std::cout);
+      if (rest[0] == "flow") return decant::bench::runFlowBench(options, std::cout);
       throw decant::InvalidArgument("bench", "unknown benchmark '" + rest[0] + "'; " + kBenchNames);
     }
 #endif

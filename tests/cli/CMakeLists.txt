@@ -38,3 +38,20 @@ if(DECANT_BUILD_BENCHMARKS)
     --json ${CMAKE_CURRENT_BINARY_DIR}/bench_tactile.json)
   set_tests_properties(cli.bench_tactile_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"reactive_success_rate\"" TIMEOUT 300)
 endif()
+if(DECANT_BUILD_BENCHMARKS)
+  # Quick end-to-end runs of the pouring benchmarks (issue 5); each must print its JSON keys.
+  add_test(NAME cli.bench_success_smoke COMMAND decant bench success --trials 4 --episodes 2
+    --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success.json --markdown ${CMAKE_CURRENT_BINARY_DIR}/bench_success.md)
+  set_tests_properties(cli.bench_success_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"second_episode_recovery\"" TIMEOUT 600
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+  add_test(NAME cli.bench_flow_smoke COMMAND decant bench flow --quick --json ${CMAKE_CURRENT_BINARY_DIR}/bench_flow.json)
+  set_tests_properties(cli.bench_flow_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"overshoot_ratio\"" TIMEOUT 600
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+endif()
+if(DECANT_BUILD_EXAMPLES)
+  # The embedding example: an executive implementing the robot interface, two pours, a store on disk.
+  add_test(NAME examples.embedded_executive COMMAND decant_example_executive --fresh
+    ${CMAKE_CURRENT_BINARY_DIR}/example_store.sqlite)
+  set_tests_properties(examples.embedded_executive PROPERTIES PASS_REGULAR_EXPRESSION "pour 2: success" TIMEOUT 300
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+endif()

@@ -1,0 +1,346 @@
+// `decant bench flow`: flow control in the simulator (seed 001 §8.1, seed 003 §III).
+//
+// Every run starts with the source grasped and held at a planned pouring location over the
+// receiver in the robot's default scene (the grasp and pouring-location planners place it; the
+// planners are not what is measured here), the material's fill known, and flow control running
+// on the simulated robot until the target or t_max. Parts:
+// (a) seed 001 Table 2: shaking A, shaking B(0) and B(pi/4) alone on the jam-prone bottles
+//     (bottle_jam_b4, bottle_jam_b3) with peas, 3 runs each (seeds 1..3); t_max 40 s for B4 and
+//     80 s for B3 (seed 001 §8.1.2); failures (t_max reached) and the mean duration of the others.
+// (b) skill selection from the seed's initial scores [1.0, 0.5, 0.5] (REFERENCE §2): per
+//     container, the best skill is the one with the highest mean score over 3 single-skill runs;
+//     then learning trials (the selector kept across them) until the skill the selector prefers
+//     at a trial's start (highest probability) is the best one; at most kMaxSelectionTrials.
+//     Target: <= 6 trials for >= 80 % of the containers.
+// (c) CMA-ES on shaking B's phi (seed 003: 11 trials of 4 individuals): 11 pours of B3 with peas,
+//     shaking B only, one learner across them; pour time of the first and the last; repeated for
+//     kPhiRepeats independent learners; target: the last >= 20 % shorter than the first (median).
+// (d) accuracy: targets 0.1 .. 0.6 of the receiver's capacity, free-flowing materials (rice, peas,
+//     water) from a wide jug into the cup, tipping only, with the onset controller and without it
+//     (the seed's plain tipping) on the same seeds; |final - target| in receiver fractions (the
+//     true amount in the receiver); target: median <= 0.02 with the onset controller, and its
+//     overshoot at target 0.1 at most half of plain tipping's.
+
+#include "bench_common.hpp"
+#include "benches.hpp"
+
+#include "decant/core/error.hpp"
+#include "decant/learners/online_parameter_learner.hpp"
+#include "decant/learners/skill_selection.hpp"
+#include "decant/model/inner_volume.hpp"
+#include "decant/model/model_library.hpp"
+#include "decant/model/scene_model.hpp"
+#include "decant/planners/grasp_planner.hpp"
+#include "decant/planners/planner_context.hpp"
+#include "decant/planners/pour_planner.hpp"
+#include "decant/sim/simulated_robot.hpp"
+#include "decant/skills/flow_controller.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace decant::bench {
+namespace {
+
+constexpr int kTable2Runs = 3;             ///< Seed 001 Table 2: failures of 3 runs.
+constexpr int kMaxSelectionTrials = 10;    ///< (b) trials at most per container.
+constexpr int kBestSkillRuns = 3;          ///< (b) single-skill runs that decide the best skill.
+constexpr int kPhiTrials = 11;             ///< (c) seed 003: 11 trials.
+constexpr int kPhiRepeats = 3;             ///< (c) independent learners.
+constexpr double kJamFill = 0.5;           ///< Fill of the jam bottles, fraction of their capacity.
+constexpr double kJamTarget = 0.3;         ///< Target of (a)-(c), fraction of the receiver (seed 001 §8.1.5: 0.3).
+constexpr double kAccuracyFill = 0.8;      ///< (d) fill of the jug, fraction of its capacity.
+
+/// A source held at a planned pouring location over a receiver.
+struct Stage {
+  Situation held;         ///< Robot at the pouring joints, the source in the hand.
+  Pose source_in_tool = Pose::Identity();
+  Pose edge_in_source = Pose::Identity();
+  double table_height = 0.0;
+};
+
+/// Plans the grasp and the pouring location that put the source over the receiver.
+Stage stageFor(PlannerContext& context, const ModelLibrary& library, const SceneModel& scene,
+               const std::string& source, const std::string& receiver) {
+  Situation s = situationFromScene(scene, library, context.model());
+  s.source = library.container(source);
+  s.receiver = library.container(receiver);
+  context.setSituation(s);
+  GraspRequest g;
+  g.stack.seed = 1;
+  const GraspPlan grasp = planGrasp(context, g);
+  if (!grasp.report.ok()) throw Error("bench flow: no grasp of " + source + ": " + grasp.report.message);
+  Situation held = s;
+  held.joints = grasp.grasp_joints;
+  held.source_in_tool = grasp.source_in_tool;
+  held.gripper_opening = s.source.graspable->width;
+  context.setSituation(held);
+  PourRequest p;
+  p.stack.seed = 1;
+  const PourPlan pour = planPour(context, p);
+  if (!pour.report.ok()) throw Error("bench flow: no pouring location for " + source + ": " + pour.report.message);
+  held.joints = pour.pour_joints;
+  return {held, grasp.source_in_tool, pour.source_edge, topHeight(s.table)};
+}
+
+/// What one flow-control run gave.
+struct Run {
+  FlowControlResult result;
+  double in_receiver = 0.0;  ///< True amount [kg].
+  double spilled = 0.0;      ///< [kg].
+};
+
+/// One flow-control run from the stage.
+Run pourOnce(const std::shared_ptr<const KinematicModel>& model, const Stage& stage, const MaterialModel& material,
+             double fill, FlowControlRequest request, std::uint64_t seed) {
+  SimulatedRobotOptions options;
+  options.seed = seed;
+  SimulatedRobot robot(model, stage.held, material, fill, options);
+  request.source = stage.held.source;
+  request.receiver = stage.held.receiver;
+  request.receiver_pose = stage.held.receiver_pose;
+  request.table_height = stage.table_height;
+  request.material = material;
+  request.source_in_tool = stage.source_in_tool;
+  request.edge_in_source = stage.edge_in_source;
+  request.known_fill = fill;
+  request.seed = seed;
+  FlowController controller(robot, request);
+  Trace trace;
+  Run run;
+  run.result = controller.run(trace);
+  run.in_receiver = robot.truth().in_receiver;
+  run.spilled = robot.truth().spilled;
+  return run;
+}
+
+double capacityMass(const ContainerModel& c, const MaterialModel& m) { return InnerVolume(c).capacity() * m.bulk_density; }
+
+}  // namespace
+
+int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
+  const BenchArgs args(arguments, {"--json", "--robot"}, {"--quick"});
+  const bool quick = args.has("--quick");
+  const std::string robot_name = args.get("--robot", "iiwa14");
+  const ModelLibrary library;
+  const SceneModel scene = library.scene(robot_name + "_default");
+  const auto model = std::make_shared<KinematicModel>(library.robot(scene.robot));
+  PlannerContext context(model);
+  const MaterialModel peas = library.material("peas");
+  const std::string receiver = "receiver_cup";
+  Json json;
+  json.set("robot", robot_name);
+
+  // (a) Seed 001 Table 2.
+  struct Method {
+    const char* name;
+    const char* skill;
+    double phi;
+  };
+  const std::vector<Method> methods{{"shaking_a", "shaking_a", 0.0}, {"shaking_b_0", "shaking_b", 0.0},
+                                    {"shaking_b_pi4", "shaking_b", 0.25 * M_PI}};
+  const std::vector<std::pair<std::string, double>> jam_bottles{{"bottle_jam_b4", 40.0}, {"bottle_jam_b3", 80.0}};
+  std::map<std::string, Stage> stages;
+  const auto stage = [&](const std::string& source) -> const Stage& {
+    if (!stages.count(source)) stages.emplace(source, stageFor(context, library, scene, source, receiver));
+    return stages.at(source);
+  };
+  std::vector<Json> table2;
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [source, t_max] : jam_bottles) {
+    const Stage& st = stage(source);
+    const double fill = kJamFill * capacityMass(st.held.source, peas);
+    const double target = kJamTarget * capacityMass(st.held.receiver, peas);
+    for (const Method& method : methods) {
+      int failures = 0;
+      std::vector<double> durations;
+      for (int r = 0; r < (quick ? 1 : kTable2Runs); ++r) {
+        FlowControlRequest request;
+        request.target_amount = std::min(target, 0.8 * fill);
+        request.max_duration = t_max;
+        request.skills = {method.skill};
+        request.fixed_phi = method.phi;
+        request.use_onset = false;
+        const Run run = pourOnce(model, st, peas, fill, request, 1 + r);
+        if (std::getenv("DECANT_BENCH_FLOW_DEBUG"))
+          std::cerr << source << " " << method.name << " run " << r << ": reached " << run.result.target_reached
+                    << " status " << static_cast<int>(run.result.status) << " failure '" << run.result.failure
+                    << "' poured " << run.result.poured << " in " << run.in_receiver << " spilled " << run.spilled
+                    << " dur " << run.result.duration << " max_theta " << run.result.max_theta << " limited "
+                    << run.result.tilt_limited << " limit " << run.result.tilt_limit << " refusals "
+                    << run.result.refusals << " onset " << run.result.predicted_onset.value_or(-1) << "\n";
+        if (run.result.target_reached) durations.push_back(run.result.duration);
+        else ++failures;
+      }
+      Json row;
+      row.set("source", source).set("method", method.name).set("failures", failures);
+      row.set("runs", quick ? 1 : kTable2Runs);
+      row.set("mean_duration_s", durations.empty() ? std::numeric_limits<double>::quiet_NaN() : mean(durations));
+      table2.push_back(row);
+      rows.push_back({source, method.name, std::to_string(failures),
+                      durations.empty() ? "-" : fixed(mean(durations), 2)});
+    }
+  }
+  json.set("table2", table2);
+  out << "(a) seed 001 Table 2 in simulation (peas; failures of " << (quick ? 1 : kTable2Runs) << " runs)\n";
+  printTable(out, {"source", "method", "failures", "mean duration [s]"}, rows);
+
+  // (b) Skill selection from the seed's initial scores.
+  struct Case {
+    std::string source;
+    std::string material;
+  };
+  std::vector<Case> cases{{"bottle_jam_b4", "peas"}, {"bottle_jam_b3", "peas"}, {"cup_wide", "rice"},
+                          {"bottle_water", "water"}, {"jar_coffee", "coffee_powder"}};
+  if (quick) cases.resize(2);
+  std::vector<Json> selection;
+  rows.clear();
+  long within_six = 0;
+  const std::vector<std::string> skills{"tipping", "shaking_a", "shaking_b"};
+  for (const Case& c : cases) {
+    const Stage& st = stage(c.source);
+    const MaterialModel material = library.material(c.material);
+    const double fill = kJamFill * capacityMass(st.held.source, material);
+    const double receiver_capacity = capacityMass(st.held.receiver, material);
+    const double target = std::min(kJamTarget * receiver_capacity, 0.8 * fill);
+    // The best skill: the highest mean score (100 * receiver fraction / s, REFERENCE §2) alone.
+    std::string best;
+    double best_score = -1.0;
+    std::map<std::string, double> scores;
+    for (const std::string& skill : skills) {
+      std::vector<double> s;
+      for (int r = 0; r < (quick ? 1 : kBestSkillRuns); ++r) {
+        FlowControlRequest request;
+        request.target_amount = target;
+        request.max_duration = 60.0;
+        request.skills = {skill};
+        request.fixed_phi = 0.25 * M_PI;
+        const Run run = pourOnce(model, st, material, fill, request, 100 + r);
+        s.push_back(100.0 * (run.result.poured / receiver_capacity) / std::max(run.result.duration, 1e-3));
+      }
+      scores[skill] = mean(s);
+      if (scores[skill] > best_score) best_score = scores[skill], best = skill;
+    }
+    SkillSelector selector = SkillSelector::flowControl();
+    int trials = 0;
+    bool found = false;
+    for (int t = 1; t <= kMaxSelectionTrials && !found; ++t) {
+      const std::vector<double> p = selector.probabilities();
+      const std::string preferred = selector.names()[static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin())];
+      if (preferred == best) {
+        trials = t;
+        found = true;
+        break;
+      }
+      FlowControlRequest request;
+      request.target_amount = target;
+      request.max_duration = 60.0;
+      request.selector = &selector;
+      request.fixed_phi = 0.25 * M_PI;
+      pourOnce(model, st, material, fill, request, 200 + t);
+    }
+    within_six += found && trials <= 6;
+    Json row;
+    row.set("source", c.source).set("material", c.material).set("best_skill", best);
+    Json sj;
+    for (const auto& [skill, score] : scores) sj.set(skill, score);
+    row.set("single_skill_scores", sj);
+    row.set("trials_until_best", found ? trials : -1);
+    selection.push_back(row);
+    rows.push_back({c.source + "/" + c.material, best, found ? std::to_string(trials) : "> " + std::to_string(kMaxSelectionTrials)});
+  }
+  json.set("skill_selection", selection);
+  json.set("skill_selection_within_6_fraction", cases.empty() ? 0.0 : double(within_six) / double(cases.size()));
+  out << "\n(b) skill selection: trials until the best skill is preferred\n";
+  printTable(out, {"case", "best skill", "trials"}, rows);
+
+  // (c) CMA-ES on phi.
+  std::vector<Json> phi_runs;
+  std::vector<double> improvements;
+  rows.clear();
+  {
+    const Stage& st = stage("bottle_jam_b3");
+    const double fill = kJamFill * capacityMass(st.held.source, peas);
+    const double target = std::min(kJamTarget * capacityMass(st.held.receiver, peas), 0.8 * fill);
+    for (int repeat = 0; repeat < (quick ? 1 : kPhiRepeats); ++repeat) {
+      OnlineParameterLearner learner = OnlineParameterLearner::shakingAxis(static_cast<std::uint64_t>(repeat + 1));
+      std::vector<double> times;
+      for (int t = 0; t < (quick ? 3 : kPhiTrials); ++t) {
+        FlowControlRequest request;
+        request.target_amount = target;
+        request.max_duration = 120.0;
+        request.skills = {"shaking_b"};
+        request.phi_learner = &learner;
+        const Run run = pourOnce(model, st, peas, fill, request, 300 + 100 * repeat + t);
+        times.push_back(run.result.duration);
+      }
+      const double improvement = 1.0 - times.back() / times.front();
+      improvements.push_back(improvement);
+      Json row;
+      row.set("first_s", times.front()).set("last_s", times.back()).set("improvement", improvement);
+      row.set("phi", learner.current()[0]).set("individuals", learner.trials());
+      row.set("durations_s", times);
+      phi_runs.push_back(row);
+      rows.push_back({std::to_string(repeat + 1), fixed(times.front(), 2), fixed(times.back(), 2),
+                      fixed(100.0 * improvement, 1) + " %", fixed(learner.current()[0], 3)});
+    }
+  }
+  json.set("phi_learning", phi_runs);
+  json.set("phi_median_improvement", median(improvements));
+  out << "\n(c) CMA-ES on shaking B's phi (bottle_jam_b3, peas)\n";
+  printTable(out, {"learner", "first [s]", "last [s]", "shorter by", "phi"}, rows);
+
+  // (d) Accuracy, onset controller against plain tipping.
+  std::vector<double> targets{0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  std::vector<std::string> materials{"rice", "peas", "water"};
+  if (quick) targets = {0.1, 0.3}, materials = {"rice"};
+  const Stage& jug = stage("jug_measuring");
+  std::vector<double> errors_onset, errors_plain, overshoot_onset, overshoot_plain;
+  std::vector<Json> accuracy;
+  rows.clear();
+  for (const std::string& name : materials) {
+    const MaterialModel material = library.material(name);
+    const double capacity = capacityMass(jug.held.receiver, material);
+    const double fill = kAccuracyFill * capacityMass(jug.held.source, material);
+    for (double fraction : targets) {
+      for (int onset = 1; onset >= 0; --onset) {
+        FlowControlRequest request;
+        request.target_amount = fraction * capacity;
+        request.max_duration = 60.0;
+        request.skills = {"tipping"};
+        request.use_onset = onset == 1;
+        const Run run = pourOnce(model, jug, material, fill, request, 400 + static_cast<std::uint64_t>(100 * fraction));
+        const double final_fraction = run.in_receiver / capacity;
+        const double error = std::abs(final_fraction - fraction);
+        (onset ? errors_onset : errors_plain).push_back(error);
+        if (std::abs(fraction - 0.1) < 1e-9) (onset ? overshoot_onset : overshoot_plain).push_back(std::max(0.0, final_fraction - fraction));
+        Json row;
+        row.set("material", name).set("target", fraction).setBool("onset", onset == 1);
+        row.set("final", final_fraction).set("error", error).set("duration_s", run.result.duration);
+        accuracy.push_back(row);
+        rows.push_back({name, fixed(fraction, 1), onset ? "onset" : "plain", fixed(final_fraction, 3), fixed(error, 3)});
+      }
+    }
+  }
+  json.set("accuracy", accuracy);
+  json.set("accuracy_median_error_onset", median(errors_onset));
+  json.set("accuracy_median_error_plain", median(errors_plain));
+  json.set("overshoot_at_0_1_onset", mean(overshoot_onset));
+  json.set("overshoot_at_0_1_plain", mean(overshoot_plain));
+  json.set("overshoot_ratio", mean(overshoot_plain) > 0.0 ? mean(overshoot_onset) / mean(overshoot_plain)
+                                                         : std::numeric_limits<double>::quiet_NaN());
+  out << "\n(d) accuracy (jug_measuring into receiver_cup, fractions of the receiver)\n";
+  printTable(out, {"material", "target", "tipping", "final", "|error|"}, rows);
+  out << json.dump() << '\n';
+  if (args.has("--json")) writeJsonFile(args.get("--json"), json);
+  return 0;
+}
+
+}  // namespace decant::bench
