@@ -250,7 +250,7 @@ int runSuccessBench(const std::vector<std::string>& arguments, std::ostream& out
           std::cerr << "; regrasps " << result.regrasps << "; max theta " << result.flow.max_theta << ", tilt limit "
                     << result.flow.tilt_limit << (result.flow.tilt_limited ? " (limited)" : "") << ")\n";
         }
-        if (verbose && only >= 0) std::cerr << result.trace.toJson() << '\n';
+        if (verbose && (only >= 0 || (!o.success && sc.feasible))) std::cerr << result.trace.toJson() << '\n';
         if (e == 0) {
           addTrace(rows, row_order, result.trace);
           ++total.executions;

@@ -96,11 +96,14 @@ public:
 
   /// The condition that aborts a check (the check then reports the motion invalid).
   void setStop(const StopCondition* stop) { stop_ = stop; }
+  /// States tilting the held source more than this are invalid (none: no such limit).
+  void setMaxSourceTilt(std::optional<double> tilt) { max_tilt_ = tilt; }
 
   /// True when q is collision-free.
   bool stateValid(const Eigen::VectorXd& q) {
     ++states_checked_;
-    const bool valid = context_.stateValid(q, opening_);
+    const bool valid = (!max_tilt_ || context_.sourceTilt(context_.toolPose(q)) <= *max_tilt_) &&
+                       context_.stateValid(q, opening_);
     if (valid) ++states_valid_;
     return valid;
   }
@@ -154,6 +157,7 @@ private:
   TrajectoryCheckOptions options_;
   double opening_;
   const StopCondition* stop_ = nullptr;
+  std::optional<double> max_tilt_;
   long states_checked_ = 0, states_valid_ = 0;
 };
 
@@ -448,6 +452,11 @@ JointPathResult planJointPath(PlannerContext& context, const JointPathRequest& r
                            request.cancel};
   const planners_detail::AllowedContactsGuard allowed(context, request.allowed_contacts);
   SegmentChecker checker(context, parameters, opening);
+  if (request.max_source_tilt) {
+    require(std::isfinite(*request.max_source_tilt) && *request.max_source_tilt >= 0.0, "request.max_source_tilt",
+            "must be a non-negative angle [rad]");
+    checker.setMaxSourceTilt(request.max_source_tilt);
+  }
 
   JointPathResult result;
   PlanReport& report = result.report;

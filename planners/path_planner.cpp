@@ -277,6 +277,10 @@ bool PathProblem::solve(const Eigen::VectorXd& p, std::vector<Eigen::VectorXd>& 
     } else {
       seed_ = joints[i - 1];
     }
+    if (request_.max_source_tilt && context_.sourceTilt(pose) > *request_.max_source_tilt) {
+      reason = "source tilt";
+      return false;
+    }
     IkResult ik = context_.solveIk(pose, seed_, ik_seed_ + i);
     if (!ik.ok()) {
       reason = "ik";
@@ -580,6 +584,7 @@ PathPlan planPath(PlannerContext& context, const PathRequest& request) {
   joint_request.start = start;
   joint_request.goal = last_joints.empty() ? goal : last_joints.back();
   joint_request.gripper_opening = request.gripper_opening;
+  joint_request.max_source_tilt = request.max_source_tilt;
   joint_request.parameters = request.ompl;  // allowed contacts are already applied by the guard
   joint_request.deadline = request.stack.deadline;
   joint_request.cancel = request.stack.cancel;

@@ -130,6 +130,13 @@ Pose PlannerContext::toolPose(const Eigen::VectorXd& q) {
   return situation().base_pose * tipPose(*impl_->model, impl_->data, q);
 }
 
+double PlannerContext::sourceTilt(const Pose& tool_in_world) const {
+  const std::optional<Pose>& held = situation().source_in_tool;
+  if (!held) return 0.0;
+  const double up = (tool_in_world.linear() * held->linear().col(2)).z();
+  return std::acos(std::clamp(up, -1.0, 1.0));
+}
+
 IkResult PlannerContext::solveIk(const Pose& tool_in_world, const Eigen::VectorXd& seed, std::uint64_t random_seed) {
   Impl& c = *impl_;
   IkRequest request;

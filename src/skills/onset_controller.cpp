@@ -18,6 +18,9 @@ void requirePositive(double value, const char* argument) {
   require(std::isfinite(value) && value > 0.0, argument, "must be finite and positive");
 }
 
+/// Coarse tilt samples of the onset scan before its bisection (as InnerVolume::onsetTilt).
+constexpr int kOnsetScan = 64;
+
 }  // namespace
 
 double turnOverTilt(const Eigen::Matrix3d& rotation, const Vec3& axis) {
@@ -53,7 +56,29 @@ OnsetController::OnsetController(const ContainerModel& source, const MaterialMod
     throw InvalidArgument("source", std::string("has no usable inner geometry (") + e.what() + ")");
   }
   density_ = material.bulk_density;
+  if (parameters.use_repose && material.kind != MaterialKind::Liquid) {
+    require(std::isfinite(material.friction) && material.friction >= 0.0, "material",
+            "friction must be finite and non-negative");
+    repose_ = std::atan(material.friction);  // tan(alpha_s) = mu: where a grain on the surface slides
+  }
   axis_ = tippingFrame(edge_in_source).linear().col(0).normalized();
+}
+
+bool OnsetController::retains(double volume, double theta) const {
+  Eigen::Matrix3d rotation = upright_ * Eigen::AngleAxisd(theta, axis_).toRotationMatrix();
+  if (repose_ > 0.0) {
+    // The surface turned with the container from upright up to the static angle of repose (it was
+    // carried there without pouring), so it lies as a horizontal one would in the container turned
+    // back by min(repose, tilt from vertical) about its tipping axis (horizontal, orthogonal to
+    // the downhill direction).
+    const Vec3 up = rotation.transpose() * Vec3::UnitZ();
+    const Vec3 tip = Vec3::UnitZ().cross(up);
+    if (tip.norm() > 1e-6) {
+      const double tilt = std::acos(std::clamp(up.z(), -1.0, 1.0));
+      rotation = rotation * Eigen::AngleAxisd(std::min(repose_, tilt), tip.normalized()).toRotationMatrix();
+    }
+  }
+  return volume_->retainedVolume(rotation) >= volume;
 }
 
 void OnsetController::start(const Eigen::Matrix3d& source_rotation_at_zero, std::optional<double> held_mass) {
@@ -76,7 +101,26 @@ double OnsetController::onset() const {
 
 double OnsetController::onsetFor(double held_mass) const {
   const double volume = std::max(0.0, held_mass) / density_;
-  return volume_->onsetTilt(volume, upright_, axis_, parameters_.tolerance);
+  if (repose_ <= 0.0) return volume_->onsetTilt(volume, upright_, axis_, parameters_.tolerance);
+  if (volume <= 0.0) return kPi;
+  if (!retains(volume, 0.0)) return 0.0;
+  // A coarse scan for the first flowing tilt (the retained volume need not be monotone), then
+  // bisection, as InnerVolume::onsetTilt.
+  double lo = 0.0, hi = -1.0;
+  for (int k = 1; k <= kOnsetScan; ++k) {
+    const double theta = kPi * k / kOnsetScan;
+    if (!retains(volume, theta)) {
+      hi = theta;
+      break;
+    }
+    lo = theta;
+  }
+  if (hi < 0.0) return kPi;
+  while (hi - lo > parameters_.tolerance) {
+    const double mid = 0.5 * (lo + hi);
+    (retains(volume, mid) ? lo : hi) = mid;
+  }
+  return hi;
 }
 
 double OnsetController::findFlowVelocity(double theta, double max_velocity) const {

@@ -29,6 +29,9 @@ const char* toString(PouringFailure failure) {
 
 namespace {
 
+/// Tilt allowed beyond a path's start and target tilts, for IK tolerance [rad].
+constexpr double kTiltSlack = 0.02;
+
 /// A tool pose moved vertically by dz.
 Pose raised(const Pose& pose, double dz) {
   Pose out = pose;
@@ -92,7 +95,33 @@ struct PouringProcedure::Impl {
 
   Impl(RobotInterface& r, PlannerContext& c, const Situation& s, PouringRequest q, PouringParameters p)
       : robot(r), context(c), situation(s), request(std::move(q)), parameters(std::move(p)), clock(r),
-        seeds(request.seed), place_source_pose(s.source_pose) {}
+        seeds(request.seed), place_source_pose(s.source_pose) {
+    capInitialAngle();
+  }
+
+  /// Caps the source's initial pouring angle below the onset of flow for the amount held (see
+  /// PouringParameters::onset_margin): the lowest onset over tipping directions, upright start.
+  void capInitialAngle() {
+    double& angle = situation.source.initial_pouring_angle;
+    angle = std::min(angle, std::max(parameters.min_initial_angle, spillFreeTilt()));
+  }
+
+  /// The tilt from upright, in any direction, up to which the material held now does not flow:
+  /// the lowest onset over tipping directions minus onset_margin [rad].
+  double spillFreeTilt() const {
+    const InnerVolume volume(situation.source);
+    std::optional<double> held = robot.heldMaterialMass();
+    if (!held && request.known_fill) held = std::max(0.0, *request.known_fill - robot.pouredAmount());
+    const double mass = held.value_or(volume.capacity() * request.material.bulk_density);
+    const double v = mass / request.material.bulk_density;
+    double onset = kPi;
+    constexpr int kDirections = 12;
+    for (int k = 0; k < kDirections; ++k) {
+      const double a = 2.0 * kPi * k / kDirections;
+      onset = std::min(onset, volume.onsetTilt(v, Eigen::Matrix3d::Identity(), Vec3(std::cos(a), std::sin(a), 0.0)));
+    }
+    return onset - parameters.onset_margin;
+  }
 
   // ---- Perception and planning helpers ---------------------------------------------------------
 
@@ -189,6 +218,13 @@ struct PouringProcedure::Impl {
     r.ompl = parameters.ompl;
     r.stack = stack();
     r.store = request.store;
+    if (s.source_in_tool) {
+      // Carried material must not pour on the way: no state tilts the held source past the onset
+      // of flow (or past the start's and the target's own tilts, when those are larger).
+      const double end_tilt = context.sourceTilt(target);
+      const double start_tilt = context.sourceTilt(context.toolPose(s.joints));
+      r.max_source_tilt = std::max({spillFreeTilt(), start_tilt + kTiltSlack, end_tilt + kTiltSlack});
+    }
     if (move.straight) {
       r.method = PathMethod::Hermite;
       r.parameters.straight_line_first = true;
@@ -330,6 +366,13 @@ struct PouringProcedure::Impl {
       lift = last_trajectory;
       if (!ok) {
         poisonGrasp(ExecutionStage::AfterGrasp, why);
+        // Put it down where the hand holds it and let go, then plan the grasp again.
+        situation.source_pose = robot.toolPose() * grasp.source_in_tool;
+        std::string released;
+        if (!gripper(grasp.approach_opening, released))
+          return failWith(m, PouringFailure::Execution, why + "; then " + released);
+        situation.source_in_tool.reset();
+        place_source_pose = situation.source_pose;
         return retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
       }
       next = "plan_pour";

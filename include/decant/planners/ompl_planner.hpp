@@ -42,6 +42,7 @@ struct JointPathRequest {
   Eigen::VectorXd goal;                ///< Goal configuration (dof entries).
   double gripper_opening = 0.0;        ///< Opening held along the path [m].
   std::vector<std::pair<std::string, std::string>> allowed_contacts; ///< Extra pairs allowed during this query.
+  std::optional<double> max_source_tilt; ///< When set: states tilting the held source more than this are invalid [rad].
   OmplParameters parameters;
   std::optional<std::chrono::steady_clock::time_point> deadline; ///< Wall-clock limit.
   const std::atomic<bool>* cancel = nullptr; ///< Raised by another thread to stop.

@@ -74,6 +74,9 @@ struct PathRequest {
   Eigen::VectorXd target_joints;         ///< Optional goal configuration (IK of target) for OMPL; empty = solve.
   double gripper_opening = 0.0;          ///< Opening held along the path [m].
   std::vector<std::pair<std::string, std::string>> allowed_contacts; ///< Extra pairs allowed on this path.
+  /// When set and the source is held: every state tilting it more than this from upright is
+  /// invalid [rad] (material would pour out on the way); both methods respect it.
+  std::optional<double> max_source_tilt;
   PathMethod method = PathMethod::Auto;
   PathParameters parameters;
   OmplParameters ompl;

@@ -92,6 +92,9 @@ public:
 
   /// World pose of the tool at q.
   Pose toolPose(const Eigen::VectorXd& q);
+  /// Tilt of the held source from upright (its z axis against the world's) when the tool is at
+  /// `tool_in_world` [rad]; 0 when the situation holds no source.
+  double sourceTilt(const Pose& tool_in_world) const;
   /// Solves IK for a world tool pose from `seed` (an arm configuration); random_seed seeds restarts.
   /// Failures are not classified (BudgetExhausted, or Unreachable beyond the arm's reach).
   IkResult solveIk(const Pose& tool_in_world, const Eigen::VectorXd& seed, std::uint64_t random_seed);

@@ -6,7 +6,11 @@
 // predicts that tilt from the container geometry and the amount held: the smallest theta about the
 // pour edge's tipping axis (x of the edge frame, in the source frame, from the source's rotation
 // at theta = 0) at which the retained volume V_s(theta) of the inner geometry falls below the held
-// volume (InnerVolume::onsetTilt, the same geometry the simulator's flow model uses). Find Flow
+// volume (InnerVolume::onsetTilt, the same geometry the simulator's flow model uses). A granular
+// or powder surface is not horizontal: it stands at up to the static angle of repose, atan of the
+// material's friction, before it avalanches (the Coulomb slope a grain slides down), so such a
+// material starts to flow where the container turned back by that angle about its tipping axis
+// would hold less than the volume; the prediction takes that in. Find Flow
 // then tips at full speed up to (onset - margin), slowly through [onset - margin, onset + band],
 // and at full speed again beyond (the prediction was wrong, or the material jammed).
 //
@@ -53,6 +57,7 @@ struct OnsetParameters {
   double command_delay = 0.02;      ///< From the stop decision to the back-rotation command [s] (one control step).
   double back_rotation_share = 0.1; ///< Share of the current flow that continues on average while turning back to the onset tilt (measured in the simulator: the flow stops within a few control steps; a weir flow over a linearly falling head would give 0.4).
   double tolerance = 1e-3;          ///< Bisection tolerance of the onset tilt [rad].
+  bool use_repose = true;           ///< Granular and powder surfaces stand at the static angle of repose atan(friction) (false: horizontal, as a liquid).
   double refresh_period = 0.2;      ///< While pouring, the onset is re-predicted for the mass left this often [s].
 };
 
@@ -89,10 +94,15 @@ public:
   const OnsetParameters& parameters() const noexcept { return parameters_; }
   /// The inner geometry used.
   const InnerVolume& volume() const noexcept { return *volume_; }
+  /// The static angle of repose assumed for the material: atan(friction) for granular and powder
+  /// materials (with use_repose), else 0 [rad].
+  double reposeAngle() const noexcept { return repose_; }
 
 private:
   std::shared_ptr<const InnerVolume> volume_;
+  bool retains(double volume, double theta) const;
   double density_ = 0.0;
+  double repose_ = 0.0;
   Vec3 axis_ = Vec3::UnitX();          ///< Tipping axis in the source frame.
   Eigen::Matrix3d upright_ = Eigen::Matrix3d::Identity();
   bool started_ = false;

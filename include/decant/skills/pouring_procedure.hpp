@@ -64,6 +64,14 @@ struct PouringParameters {
   double jam_ratio = 5.0;           ///< Opening / grain below which a material may jam (REFERENCE §5).
   double raise_step = 0.04;         ///< [m].
   double max_raise = 0.15;          ///< [m].
+  /// Ours: the source is carried to the pouring location tilted by its initial pouring angle
+  /// (REFERENCE §1); that angle is capped at the tilt where the amount held would start to flow
+  /// (InnerVolume::onsetTilt, the lowest over tipping directions) minus onset_margin, so that
+  /// nothing pours on the way there and back.
+  double onset_margin = 0.1;        ///< [rad].
+  double min_initial_angle = 0.1;   ///< The cap never goes below this [rad].
+  /// (Paths carrying the source are planned with that tilt, or their start's and target's tilts when
+  /// larger, as PathRequest::max_source_tilt.)
   /// Ours: a mouth whose centre lies more than this share of the inner radius off the container's
   /// axis (a soda can's opening) pours over its outer rim only: the pouring location's source
   /// window is narrowed to +-offcentre_window about the direction of the mouth's offset (after a
