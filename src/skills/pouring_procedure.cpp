@@ -10,6 +10,8 @@
 #include "decant/skills/onset_controller.hpp"
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <functional>
 #include <utility>
@@ -387,32 +389,40 @@ struct PouringProcedure::Impl {
 
   /// The tilt flow control may need: where fill minus target would have flowed out, plus the
   /// margin, or turned over for a material that may jam; at most turned over [rad].
+  /// True when the material may jam in the source's opening (grains wider than 1/jam_ratio of it).
+  bool mayJam() const {
+    const MaterialModel& material = request.material;
+    return material.kind != MaterialKind::Liquid &&
+           material.grain_diameter * parameters.jam_ratio > situation.source.inner.mouth_opening;
+  }
+
   double neededTilt(const PourPlan& plan) const {
     const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
     const double turned_over = turnOverTilt(plan.source_pose.linear(), edge.linear().col(0));
     const MaterialModel& material = request.material;
-    if (material.kind != MaterialKind::Liquid &&
-        material.grain_diameter * parameters.jam_ratio > situation.source.inner.mouth_opening)
-      return turned_over;
+    if (mayJam()) return turned_over;
     const InnerVolume volume(situation.source);
     const double fill = request.known_fill.value_or(volume.capacity() * material.bulk_density);
     const double left = std::max(0.0, fill - request.target_amount) / material.bulk_density;
     const Vec3 axis = tippingFrame(plan.source_edge).linear().col(0);
     const double out = volume.onsetTilt(left, plan.source_pose.linear(), axis);
-    return std::min(turned_over, out + parameters.tilt_margin);
+    // Grains stand at up to their angle of repose, about atan(friction), before they flow.
+    const double repose = material.kind == MaterialKind::Liquid ? 0.0 : std::atan(material.friction);
+    return std::min(turned_over, out + repose + parameters.tilt_margin);
   }
 
-  /// How far the source can tip about the plan's edge before IK or a collision stops it (up to
-  /// `needed`), in the planning world with the source held at the pouring joints [rad].
-  double reachableTilt(const PourPlan& plan, double needed) {
+  /// How far the source can tip about the plan's edge from the arm configuration `q0` at the
+  /// pouring pose before IK or a collision stops it (up to `limit`), in the planning world with the
+  /// source held [rad].
+  double reachableTilt(const PourPlan& plan, const Eigen::VectorXd& q0, double limit) {
     Situation held = pour_situation;
-    held.joints = plan.pour_joints;
+    held.joints = q0;
     context.setSituation(held);
     const Pose edge_in_tool = grasp.source_in_tool * tippingFrame(plan.source_edge);
     const Pose edge0 = plan.pour_pose * edge_in_tool;
-    Eigen::VectorXd q = plan.pour_joints;
+    Eigen::VectorXd q = q0;
     double reached = 0.0;
-    for (double theta = parameters.tilt_check_step; theta <= needed + 1e-9; theta += parameters.tilt_check_step) {
+    for (double theta = parameters.tilt_check_step; theta <= limit + 1e-9; theta += parameters.tilt_check_step) {
       Pose edge = edge0;
       edge.linear() = edge0.linear() * Eigen::AngleAxisd(theta, Vec3::UnitX()).toRotationMatrix();
       const IkResult ik = context.solveIk(edge * edge_in_tool.inverse(), q, seeds.nextWord());
@@ -423,6 +433,50 @@ struct PouringProcedure::Impl {
       reached = theta;
     }
     return reached;
+  }
+
+  /// The tilt the plan reaches from its pouring joints; when that falls short of `needed`, other
+  /// arm configurations at the same pouring pose are tried (the redundant arm's elbow or wrist is
+  /// what stops the tipping), and the plan's pre-pour joints, lowering and pouring joints are
+  /// replaced by the best one's (the lowering planned again as a straight line). [rad]
+  double bestArmForTipping(PourPlan& plan, double needed, double limit) {
+    double best = reachableTilt(plan, plan.pour_joints, limit);
+    if (best + parameters.tilt_check_step > needed) return best;
+    RandomStream random(seeds.nextWord());
+    const KinematicModel& model = context.model();
+    for (int k = 0; k < parameters.pour_arm_candidates && best + parameters.tilt_check_step <= needed; ++k) {
+      Situation held = pour_situation;
+      context.setSituation(held);
+      const IkResult pour_ik = context.solveIk(plan.pour_pose, model.randomConfiguration(random), random.nextWord());
+      if (!pour_ik.ok() || !context.stateValid(pour_ik.q, held.gripper_opening)) continue;
+      const double reached = reachableTilt(plan, pour_ik.q, limit);
+      if (reached <= best + parameters.tilt_check_step) continue;
+      // The pre-pour above this arm shape, and the straight lowering from it.
+      context.setSituation(held);
+      const IkResult prepour_ik = context.solveIk(plan.prepour_pose, pour_ik.q, random.nextWord());
+      if (!prepour_ik.ok() || !context.stateValid(prepour_ik.q, held.gripper_opening)) continue;
+      held.joints = prepour_ik.q;
+      context.setSituation(held);
+      PathRequest r;
+      r.target = plan.pour_pose;
+      r.target_joints = pour_ik.q;
+      r.gripper_opening = held.gripper_opening;
+      r.method = PathMethod::Hermite;
+      r.parameters = parameters.path;
+      r.parameters.stack.max_evaluations = 1;
+      r.parameters.stack.init_guess_tries = 0;
+      r.parameters.stack.init_guess_more_tries = 0;
+      r.stack.seed = random.nextWord();
+      const PathPlan lowering = planPath(context, r);
+      if (!lowering.report.ok() || (lowering.trajectory.positions.back() - pour_ik.q).cwiseAbs().maxCoeff() >
+                                        parameters.max_rebase_offset)
+        continue;
+      plan.pour_joints = lowering.trajectory.positions.back();
+      plan.prepour_joints = prepour_ik.q;
+      plan.lowering = lowering.trajectory;
+      best = reachableTilt(plan, plan.pour_joints, limit);
+    }
+    return best;
   }
 
   void planPour(StateMachine& m) {
@@ -451,26 +505,29 @@ struct PouringProcedure::Impl {
     PourPlan best;
     PourParameters best_parameters = k;
     double best_tilt = -1.0;
-    for (double raise = k.raise; raise <= parameters.max_raise + 1e-9; raise += parameters.raise_step) {
+    bool done = false;
+    for (double raise = k.raise; raise <= parameters.max_raise + 1e-9 && !done; raise += parameters.raise_step)
+     for (int attempt = 0; attempt < parameters.pour_attempts_per_raise && !done; ++attempt) {
       k.raise = raise;
       context.setSituation(pour_situation);
       PourRequest r;
       r.parameters = k;
       r.stack = stack();
-      r.store = request.store;
+      r.store = attempt == 0 ? request.store : nullptr;  // later attempts search afresh
       PourPlan plan = decant::planPour(context, r);
       recordPlanning(m, plan.report);
       if (!plan.report.ok()) {
         if (best_tilt < 0.0) best = plan;
-        break;  // higher locations are no easier to reach
+        done = attempt == 0;  // no location at this height: higher ones are no easier to reach
+        continue;
       }
       // Checked up to turned over, so that flow control may tilt past the need when it must.
       const double needed = neededTilt(plan);
       const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
-      const double reached = reachableTilt(plan, turnOverTilt(plan.source_pose.linear(), edge.linear().col(0)));
+      const double reached = bestArmForTipping(plan, needed, turnOverTilt(plan.source_pose.linear(), edge.linear().col(0)));
       if (best_tilt < 0.0 || std::min(reached, needed) > std::min(best_tilt, needed) + 1e-9)
         best = plan, best_tilt = reached, best_parameters = k;
-      if (reached + parameters.tilt_check_step > needed) break;
+      if (reached + parameters.tilt_check_step > needed) done = true;
     }
     pour = best;
     pour_parameters = best_parameters;
@@ -539,7 +596,8 @@ struct PouringProcedure::Impl {
 
   void prepour(StateMachine& m) {
     std::string why;
-    if (moveTo(m, pour.prepour_pose, pour.prepour_joints, {}, why) && execute(m, pour.lowering, {}, why)) {
+    // To the pre-pour joints exactly, so the lowering ends at the pouring joints whose tipping was checked.
+    if (reach(m, pour.prepour_joints, why) && execute(m, pour.lowering, {}, why)) {
       next = kEndState;
       return;
     }
@@ -566,7 +624,9 @@ struct PouringProcedure::Impl {
     f.selector = request.selector;
     f.phi_learner = request.phi_learner;
     f.spreading_points = spreading_points;
-    if (request.spreading) f.skills = {"tipping"};
+    // Shaking and tapping break arches (seed 001 §8.1.2); a material that cannot jam in this
+    // opening (a liquid, or grains at most 1/jam_ratio of it, REFERENCE §5) is tipped only.
+    if (request.spreading || !mayJam()) f.skills = {"tipping"};
     f.seed = seeds.nextWord();
     flow = std::make_unique<FlowController>(robot, f, parameters.flow);
     clock.delegateTo(flow.get());

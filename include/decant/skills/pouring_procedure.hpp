@@ -54,7 +54,8 @@ struct PouringParameters {
   double plan_time_limit = 10.0;    ///< Ours: wall-clock deadline of each planner query [s].
   /// Ours: beyond the seed's pouring-location check, the tipping about the edge is checked in the
   /// planning world (IK and collisions in tilt_check_step steps, up to turned over). Flow control
-  /// may need the tilt where fill minus target would flow out plus tilt_margin, or turned over when
+  /// may need the tilt where fill minus target would flow out (plus a granular material's angle of
+  /// repose, atan(friction)) plus tilt_margin, or turned over when
   /// the material may jam (opening below jam_ratio grains); when the arm or the scene stops the
   /// tipping before that, the pouring location is planned again raise_step higher, up to
   /// max_raise, and the plan that serves the need best is kept (bottles are poured turned over,
@@ -64,6 +65,8 @@ struct PouringParameters {
   double jam_ratio = 5.0;           ///< Opening / grain below which a material may jam (REFERENCE §5).
   double raise_step = 0.04;         ///< [m].
   double max_raise = 0.15;          ///< [m].
+  int pour_attempts_per_raise = 2;  ///< Pouring locations planned per height (new seeds, the first warm-started).
+  int pour_arm_candidates = 8;      ///< Other arm configurations at the pouring pose tried when the tipping falls short.
   /// Ours: the source is carried to the pouring location tilted by its initial pouring angle
   /// (REFERENCE §1); that angle is capped at the tilt where the amount held would start to flow
   /// (InnerVolume::onsetTilt, the lowest over tipping directions) minus onset_margin, so that
