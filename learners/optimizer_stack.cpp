@@ -257,7 +257,9 @@ PoisonIndex loadPoisonIndex(const ExperienceStore& store, const PlanningProblem&
   PoisonIndex index(problem.poisonMetric(), kPoisonThreshold);
   const int n = problem.dimension();
   const int dimension = index.metric().dimension();
+  const std::string container = problem.containerId();
   for (const Experience& bad : store.poisonExamples(problem.plannerId())) {
+    if (!container.empty() && bad.container != container) continue;  // another container's geometry
     if (bad.parameters.size() != n || bad.parameters.size() + bad.features.size() != dimension) {
       log(LogLevel::Warn, "skipping poison entry " + std::to_string(bad.id) + " of planner '" + bad.planner +
                               "': its sizes do not match the planner's metric");

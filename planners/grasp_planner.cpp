@@ -241,4 +241,6 @@ GraspPlan planGrasp(PlannerContext& context, const GraspRequest& request) {
   return plan;
 }
 
+std::string GraspProblem::containerId() const { return context_.situation().source.name; }
+
 }  // namespace decant

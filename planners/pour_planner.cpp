@@ -247,4 +247,6 @@ PourPlan planPour(PlannerContext& context, const PourRequest& request) {
   return plan;
 }
 
+std::string PourProblem::containerId() const { return context_.situation().source.name; }
+
 }  // namespace decant

@@ -197,4 +197,6 @@ RegraspPlan planRegrasp(PlannerContext& context, const RegraspRequest& request) 
   return plan;
 }
 
+std::string RegraspProblem::containerId() const { return context_.situation().source.name; }
+
 }  // namespace decant

@@ -160,6 +160,43 @@ TEST(OptimizerStack, PoisonedParametersAreAvoidedInTheSameSituationOnly) {
   EXPECT_LT((elsewhere.parameters - bad_p).lpNorm<Eigen::Infinity>(), kPoisonThreshold);
 }
 
+/// The synthetic problem about a named container.
+class ContainerProblem : public SyntheticProblem {
+public:
+  ContainerProblem(SyntheticProblemOptions options, std::string container)
+      : SyntheticProblem(options), container_(std::move(container)) {}
+  std::string containerId() const override { return container_; }
+  void setContainer(std::string container) { container_ = std::move(container); }
+
+private:
+  std::string container_;
+};
+
+TEST(OptimizerStack, PoisonOfAnotherContainerDoesNotApply) {
+  SyntheticProblemOptions options;
+  options.drift_gain = 0.0;
+  ContainerProblem problem(options, "cup");
+  SqliteExperienceStore store(":memory:");
+  CmaesOptimizer cmaes;
+  OptimizerStack stack(cmaes);
+  StackRequest request;
+  request.seed = 9;
+  const StackResult first = stack.plan(problem, &store, request);
+  ASSERT_TRUE(first.found);
+  recordFailure(store, problem, first.parameters, Assessment{"pregrasp", "the motion failed", true}, "robot", "cup");
+  EXPECT_EQ(loadPoisonIndex(store, problem).size(), 1u);
+  // The same parameters on another container's geometry are another pose: not poisoned.
+  problem.setContainer("bottle");
+  EXPECT_EQ(loadPoisonIndex(store, problem).size(), 0u);
+  request.seed = 9;
+  const StackResult other = stack.plan(problem, &store, request);
+  ASSERT_TRUE(other.found);
+  EXPECT_EQ(other.statistics.poisoned, 0);
+  // A problem about no container in particular keeps every bad example of its planner.
+  problem.setContainer("");
+  EXPECT_EQ(loadPoisonIndex(store, problem).size(), 1u);
+}
+
 /// The synthetic problem with 0.5 ms evaluations that can raise a flag at a given evaluation.
 SyntheticProblemOptions slow() {
   SyntheticProblemOptions options;

@@ -58,6 +58,10 @@ public:
   virtual Eigen::VectorXd features() const = 0;
   /// The current situation as JSON, stored with experiences for people and tools.
   virtual std::string situationJson() const { return "{}"; }
+  /// The container model the parameters refer to ("" when they refer to none): bad examples stored
+  /// for another container do not poison this problem, since the same parameters mean another
+  /// pose on another container's geometry.
+  virtual std::string containerId() const { return {}; }
   /// Max-norm metric over [p; features] for poisoning (seed 001 eqs. (1)-(4)).
   virtual MaxNormMetric poisonMetric() const = 0;
   /// The planner's stack constants (REFERENCE §1 defaults); callers may override any of them.

@@ -95,6 +95,7 @@ public:
   Evaluation evaluate(const Eigen::VectorXd& p) const override;
   Eigen::VectorXd features() const override;     ///< [source position, rotation vector, receiver position, rotation vector], base frame.
   std::string situationJson() const override;
+  std::string containerId() const override;      ///< The source container's model name.
   MaxNormMetric poisonMetric() const override;   ///< Seed 001 eq. (1).
   StackParameters stackParameters() const override { return parameters_.stack; }
 

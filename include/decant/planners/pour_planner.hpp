@@ -106,6 +106,7 @@ public:
   Evaluation evaluate(const Eigen::VectorXd& p) const override;
   Eigen::VectorXd features() const override;     ///< As the grasp's: source and receiver poses, base frame.
   std::string situationJson() const override;
+  std::string containerId() const override;      ///< The source container's model name.
   MaxNormMetric poisonMetric() const override;   ///< Seed 001 eq. (2).
   StackParameters stackParameters() const override { return parameters_.stack; }
 
