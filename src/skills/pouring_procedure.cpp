@@ -363,8 +363,11 @@ struct PouringProcedure::Impl {
     if (ok && !robot.holding()) ok = false, why = "grasp: the gripper closed on nothing";
     if (ok) {
       situation.source_in_tool = grasp.source_in_tool;
-      // Lift off the table: the only path on which the held source may touch it.
-      ok = moveTo(m, raised(robot.toolPose(), parameters.lift_height), {}, offTable(), why);
+      // Lift off the table: the only path on which the held source may touch it (half as high
+      // when the arm cannot go the whole way).
+      const Pose at_grasp = robot.toolPose();
+      ok = moveTo(m, raised(at_grasp, parameters.lift_height), {}, offTable(), why) ||
+           moveTo(m, raised(at_grasp, 0.5 * parameters.lift_height), {}, offTable(), why);
       lift = last_trajectory;
       if (!ok) {
         poisonGrasp(ExecutionStage::AfterGrasp, why);
@@ -375,6 +378,7 @@ struct PouringProcedure::Impl {
           return failWith(m, PouringFailure::Execution, why + "; then " + released);
         situation.source_in_tool.reset();
         place_source_pose = situation.source_pose;
+        withdraw();
         return retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
       }
       next = "plan_pour";
@@ -384,6 +388,7 @@ struct PouringProcedure::Impl {
     std::string ignored;
     gripper(grasp.approach_opening, ignored);  // let go of whatever is in the hand
     situation.source_in_tool.reset();
+    withdraw();
     retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
   }
 
@@ -477,6 +482,17 @@ struct PouringProcedure::Impl {
       best = reachableTilt(plan, plan.pour_joints, limit);
     }
     return best;
+  }
+
+  /// Backs the open hand out to the pre-grasp pose (before planning a grasp again; the next plan
+  /// starts from wherever this ends when it cannot).
+  void withdraw() {
+    std::string ignored;
+    context.setSituation(now());
+    const Pose back = robot.toolPose() * (grasp.grasp_pose.inverse() * grasp.pregrasp_pose);
+    Move move = around();
+    move.straight = true;
+    if (preparation) moveTo(*preparation, back, {}, move, ignored);
   }
 
   void planPour(StateMachine& m) {
@@ -580,17 +596,23 @@ struct PouringProcedure::Impl {
     regrasp_used = true;
     ++result.regrasps;
     // Put the source down turned by theta_put, release it and withdraw (seed 001 §7.2.4).
-    bool ok = moveTo(m, raised(robot.toolPose(), parameters.lift_height), {}, offTable(), why) &&
-              reach(m, regrasp.above_joints, why) &&
-              moveTo(m, raised(regrasp.put_pose, parameters.put_clearance), {}, offTable(), why) &&
+    // Up along the lift that came down (it is valid from here), over, and straight down.
+    bool ok = (execute(m, lift, offTable(), why) || (why = "lift: " + why, false)) &&
+              (reach(m, regrasp.above_joints, why) || (why = "over the put pose: " + why, false)) &&
+              (moveTo(m, raised(regrasp.put_pose, parameters.put_clearance), {}, offTable(), why) ||
+               (why = "down to the put pose: " + why, false)) &&
               gripper(grasp.approach_opening, why);
     if (ok) {
       situation.source_in_tool.reset();
       situation.source_pose = regrasp.put_source_pose;
       place_source_pose = regrasp.put_source_pose;
-      ok = moveTo(m, regrasp.withdraw_pose, regrasp.withdraw_joints, around(), why);
+      ok = moveTo(m, regrasp.withdraw_pose, regrasp.withdraw_joints, around(), why) || (why = "withdraw: " + why, false);
     }
-    if (!ok) return failWith(m, PouringFailure::Execution, "re-grasp motion: " + why);
+    if (!ok) {
+      // A re-grasp whose motion cannot be done is a bad re-grasp (ours, as the pre-grasp rule).
+      poisonRegrasp(why);
+      return failWith(m, PouringFailure::Execution, "re-grasp motion: " + why);
+    }
     next = "plan_grasp";
   }
 
