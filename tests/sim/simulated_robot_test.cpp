@@ -358,7 +358,8 @@ std::pair<SimulatedTruth, std::vector<double>> episode(std::uint64_t seed) {
   EXPECT_TRUE(robot->wait(1.0).ok);
   robot->commandPouring({0.6, Vec3::Zero()});
   std::vector<double> trace;
-  for (int i = 0; i < 20; ++i) {
+  for (int i = 0; i < 30; ++i) {
+    if (i == 26) robot->commandPouring({0.0, Vec3::Zero()});  // hold at 1.56 rad: the rice, past its repose, flows
     const MotionResult r = robot->wait(0.1);
     EXPECT_TRUE(r.ok) << r.reason << " " << r.body_a << " " << r.body_b;
     trace.push_back(robot->pouredAmount());
@@ -375,7 +376,8 @@ TEST(SimulatedRobot, SameSeedGivesIdenticalTruthAndReadings) {
   EXPECT_EQ(a.first.in_receiver, b.first.in_receiver);
   EXPECT_EQ(a.first.spilled, b.first.spilled);
   EXPECT_EQ(a.first.held, b.first.held);
-  EXPECT_GT(a.first.spilled, 0.0);  // the episode does pour
+  EXPECT_EQ(a.first.in_flight, b.first.in_flight);
+  EXPECT_GT(a.first.spilled + a.first.in_receiver + a.first.in_flight, 0.0);  // the episode does pour
   EXPECT_EQ(a.second, b.second);
   // Another seed draws other sensor noise.
   const auto c = episode(12);

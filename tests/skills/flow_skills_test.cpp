@@ -282,7 +282,9 @@ TEST(OnsetController, PredictsTheInnerVolumeOnsetAndShapesFindFlow) {
   const PourScene& scene = cupScene();
   ASSERT_TRUE(scene.ok);
   const MaterialModel rice = scene.library.material("rice");
-  OnsetController onset(scene.at_pour.source, rice, scene.pour.source_edge);
+  OnsetParameters level;
+  level.use_repose = false;  // a level surface: the inner-volume onset itself
+  OnsetController onset(scene.at_pour.source, rice, scene.pour.source_edge, level);
   const Eigen::Matrix3d upright = scene.pour.source_pose.linear();
   onset.start(upright, std::nullopt);
   EXPECT_FALSE(onset.active());
@@ -293,6 +295,11 @@ TEST(OnsetController, PredictsTheInnerVolumeOnsetAndShapesFindFlow) {
   const double expected = InnerVolume(scene.at_pour.source).onsetTilt(kRiceFill / rice.bulk_density, upright, axis);
   EXPECT_NEAR(onset.onset(), expected, 2e-3);
   EXPECT_GT(onset.onset(), 0.05);  // 45 deg holds half a cup: the flow starts further on
+  // Grains stand at their angle of repose before they flow: later, by about atan(friction).
+  OnsetController granular(scene.at_pour.source, rice, scene.pour.source_edge);
+  granular.start(upright, kRiceFill);
+  EXPECT_GT(granular.onset(), onset.onset() + 0.5 * std::atan(rice.friction));
+  EXPECT_LT(granular.onset(), onset.onset() + 1.5 * std::atan(rice.friction));
   // Less material flows later; a full cup at once.
   EXPECT_GT(onset.onsetFor(0.5 * kRiceFill), onset.onset());
   EXPECT_LT(onset.onsetFor(2.0 * kRiceFill), onset.onset());
