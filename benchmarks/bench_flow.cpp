@@ -3,14 +3,24 @@
 // Every run starts with the source grasped and held at a planned pouring location over the
 // receiver in the robot's default scene (the grasp and pouring-location planners place it; the
 // planners are not what is measured here), the material's fill known, and flow control running
-// on the simulated robot until the target or t_max. Parts:
+// on the simulated robot until the target or t_max. The pouring location is planned as the
+// pouring procedure does (src/skills/pouring_procedure.cpp): the tipping about the pour edge is
+// checked in the planning world up to turned over, and the location rises in steps while it falls
+// short of the tilt the pours need (turned over for a material that may jam, as the jam bottles
+// poured upside down: from too low a location the arm's elbow meets the table); the checked tilt
+// is flow control's tilt_limit. Every run is seeded; the same build gives the same JSON.
 // (a) seed 001 Table 2: shaking A, shaking B(0) and B(pi/4) alone on the jam-prone bottles
-//     (bottle_jam_b4, bottle_jam_b3) with peas, 3 runs each (seeds 1..3); t_max 40 s for B4 and
-//     80 s for B3 (seed 001 §8.1.2); failures (t_max reached) and the mean duration of the others.
+//     (bottle_jam_b4, bottle_jam_b3) with peas, 3 runs each (seeds 1..3), plain Find Flow (no
+//     onset controller, as the seed); t_max 40 s for B4 and 80 s for B3 (seed 001 §8.1.2);
+//     failures (t_max reached) and the mean duration of the others. The seed gives no amounts:
+//     150 g held, 50 g to pour (the flow model's Table 2 fit, docs/flow_model.md), into the
+//     scene's bowl (a cup's narrow mouth loses the stream of a bottle shaken sideways).
 // (b) skill selection from the seed's initial scores [1.0, 0.5, 0.5] (REFERENCE §2): per
 //     container, the best skill is the one with the highest mean score over 3 single-skill runs;
 //     then learning trials (the selector kept across them) until the skill the selector prefers
-//     at a trial's start (highest probability) is the best one; at most kMaxSelectionTrials.
+//     at a trial's start (highest probability) is the best one; at most kMaxSelectionTrials;
+//     kSelectionRepeats independent learners, the median counts. The jam bottles pour as in (a),
+//     the others half full, 0.3 of the bowl (seed 001 §8.1.5) in 60 s.
 //     Target: <= 6 trials for >= 80 % of the containers.
 // (c) CMA-ES on shaking B's phi (seed 003: 11 trials of 4 individuals): 11 pours of B3 with peas,
 //     shaking B only, one learner across them; pour time of the first and the last; repeated for
@@ -35,9 +45,10 @@
 #include "decant/planners/pour_planner.hpp"
 #include "decant/sim/simulated_robot.hpp"
 #include "decant/skills/flow_controller.hpp"
+#include "decant/skills/onset_controller.hpp"
+#include "decant/skills/pouring_procedure.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -52,11 +63,22 @@ namespace {
 constexpr int kTable2Runs = 3;             ///< Seed 001 Table 2: failures of 3 runs.
 constexpr int kMaxSelectionTrials = 10;    ///< (b) trials at most per container.
 constexpr int kBestSkillRuns = 3;          ///< (b) single-skill runs that decide the best skill.
+constexpr int kSelectionRepeats = 3;       ///< (b) independent learners per container (the median counts).
 constexpr int kPhiTrials = 11;             ///< (c) seed 003: 11 trials.
 constexpr int kPhiRepeats = 3;             ///< (c) independent learners.
-constexpr double kJamFill = 0.5;           ///< Fill of the jam bottles, fraction of their capacity.
-constexpr double kJamTarget = 0.3;         ///< Target of (a)-(c), fraction of the receiver (seed 001 §8.1.5: 0.3).
+constexpr double kJamFill = 0.15;          ///< Peas held in the jam bottles [kg] (seed 001 gives no amounts for Table 2; the flow model's Table 2 fit, docs/flow_model.md).
+constexpr double kJamTarget = 0.05;        ///< Peas to pour from the jam bottles [kg] (as kJamFill).
+constexpr double kFreeFill = 0.5;          ///< (b) fill of the other sources, fraction of their capacity.
+constexpr double kFreeTmax = 60.0;         ///< (b) t_max of the other sources [s].
+constexpr double kFreeTarget = 0.3;        ///< (b) target of the other sources, fraction of the receiver (seed 001 §8.1.5: 0.3).
 constexpr double kAccuracyFill = 0.8;      ///< (d) fill of the jug, fraction of its capacity.
+
+/// The pouring location is planned as the pouring procedure plans it, with its constants
+/// (tilt_check_step, path.max_joint_step, raise_step, max_raise, tilt_margin, jam_ratio).
+const PouringParameters& procedure() {
+  static const PouringParameters parameters;
+  return parameters;
+}
 
 /// A source held at a planned pouring location over a receiver.
 struct Stage {
@@ -64,11 +86,66 @@ struct Stage {
   Pose source_in_tool = Pose::Identity();
   Pose edge_in_source = Pose::Identity();
   double table_height = 0.0;
+  double tilt_limit = 0.0;  ///< Tipping about the edge verified free of IK failures and collisions [rad].
 };
 
-/// Plans the grasp and the pouring location that put the source over the receiver.
+/// How far the held source tips about the plan's edge (tippingFrame of source_edge, in steps of
+/// tilt_check_step up to turned over) with IK from step to step (no joint moving more than
+/// path.max_joint_step) and no collision in the planning world [rad].
+double verifiedTilt(PlannerContext& context, const Situation& held, const PourPlan& pour, const Pose& source_in_tool) {
+  context.setSituation(held);
+  const Pose edge_in_tool = source_in_tool * tippingFrame(pour.source_edge);
+  const Pose edge0 = pour.pour_pose * edge_in_tool;
+  const double turned_over = turnOverTilt(pour.source_pose.linear(), (pour.source_pose * tippingFrame(pour.source_edge)).linear().col(0));
+  Eigen::VectorXd q = pour.pour_joints;
+  double reached = 0.0;
+  std::uint64_t seed = 1;
+  const double step = procedure().tilt_check_step;
+  for (double theta = step; theta <= turned_over + 1e-9; theta += step) {
+    Pose edge = edge0;
+    edge.linear() = edge0.linear() * Eigen::AngleAxisd(theta, Vec3::UnitX()).toRotationMatrix();
+    const IkResult ik = context.solveIk(edge * edge_in_tool.inverse(), q, seed++);
+    if (!ik.ok() || (ik.q - q).cwiseAbs().maxCoeff() > procedure().path.max_joint_step ||
+        !context.stateValid(ik.q, held.gripper_opening))
+      break;
+    q = ik.q;
+    reached = theta;
+  }
+  return reached;
+}
+
+/// A pour a stage must serve: the material, its fill and the target [kg].
+struct Demand {
+  MaterialModel material;
+  double fill = 0.0;
+  double target = 0.0;
+};
+
+/// The tilt flow control may need at `pour` (as the pouring procedure's neededTilt): turned over
+/// for a material that may jam (opening below jam_ratio grains), else where fill minus target
+/// would have flowed out (the onset controller's prediction, angle of repose included) plus
+/// tilt_margin; the largest over the demands, at most turned over [rad].
+double neededTilt(const ContainerModel& source, const PourPlan& pour, const std::vector<Demand>& demands) {
+  const double turned_over =
+      turnOverTilt(pour.source_pose.linear(), (pour.source_pose * tippingFrame(pour.source_edge)).linear().col(0));
+  double needed = 0.0;
+  for (const Demand& d : demands) {
+    if (d.material.kind != MaterialKind::Liquid &&
+        d.material.grain_diameter * procedure().jam_ratio > source.inner.mouth_opening)
+      return turned_over;
+    OnsetController onset(source, d.material, pour.source_edge);
+    onset.start(pour.source_pose.linear(), d.fill);
+    needed = std::max(needed, onset.onsetFor(std::max(0.0, d.fill - d.target)) + procedure().tilt_margin);
+  }
+  return std::min(needed, turned_over);
+}
+
+/// Plans the grasp and the pouring location that put the source over the receiver, from the
+/// planner's default height rising by raise_step while the verified tipping falls short of what the
+/// demands need (the jam bottles go turned over; from too low a location the arm's elbow meets the
+/// table), keeping the plan that serves them best up to max_raise.
 Stage stageFor(PlannerContext& context, const ModelLibrary& library, const SceneModel& scene,
-               const std::string& source, const std::string& receiver) {
+               const std::string& source, const std::string& receiver, const std::vector<Demand>& demands) {
   Situation s = situationFromScene(scene, library, context.model());
   s.source = library.container(source);
   s.receiver = library.container(receiver);
@@ -81,13 +158,27 @@ Stage stageFor(PlannerContext& context, const ModelLibrary& library, const Scene
   held.joints = grasp.grasp_joints;
   held.source_in_tool = grasp.source_in_tool;
   held.gripper_opening = s.source.graspable->width;
-  context.setSituation(held);
-  PourRequest p;
-  p.stack.seed = 1;
-  const PourPlan pour = planPour(context, p);
-  if (!pour.report.ok()) throw Error("bench flow: no pouring location for " + source + ": " + pour.report.message);
-  held.joints = pour.pour_joints;
-  return {held, grasp.source_in_tool, pour.source_edge, topHeight(s.table)};
+  Stage best;
+  double best_served = -1.0;
+  for (double raise = procedure().pour.raise; raise <= procedure().max_raise + 1e-9; raise += procedure().raise_step) {
+    context.setSituation(held);
+    PourRequest p;
+    p.stack.seed = 1;
+    p.parameters.raise = raise;
+    const PourPlan pour = planPour(context, p);
+    if (!pour.report.ok()) break;  // higher locations are no easier to reach
+    Situation at_pour = held;
+    at_pour.joints = pour.pour_joints;
+    const double tilt = verifiedTilt(context, at_pour, pour, grasp.source_in_tool);
+    const double needed = neededTilt(s.source, pour, demands);
+    if (std::min(tilt, needed) > best_served + 1e-9) {
+      best = {at_pour, grasp.source_in_tool, pour.source_edge, topHeight(s.table), tilt};
+      best_served = std::min(tilt, needed);
+    }
+    if (tilt + procedure().tilt_check_step > needed) break;
+  }
+  if (best_served < 0.0) throw Error("bench flow: no pouring location for " + source);
+  return best;
 }
 
 /// What one flow-control run gave.
@@ -111,6 +202,7 @@ Run pourOnce(const std::shared_ptr<const KinematicModel>& model, const Stage& st
   request.source_in_tool = stage.source_in_tool;
   request.edge_in_source = stage.edge_in_source;
   request.known_fill = fill;
+  request.tilt_limit = stage.tilt_limit;
   request.seed = seed;
   FlowController controller(robot, request);
   Trace trace;
@@ -134,7 +226,7 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
   const auto model = std::make_shared<KinematicModel>(library.robot(scene.robot));
   PlannerContext context(model);
   const MaterialModel peas = library.material("peas");
-  const std::string receiver = "receiver_cup";
+  const std::string receiver = scene.receiver.container;  // (a)-(c): the scene's receiver (a bowl)
   Json json;
   json.set("robot", robot_name);
 
@@ -147,35 +239,33 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
   const std::vector<Method> methods{{"shaking_a", "shaking_a", 0.0}, {"shaking_b_0", "shaking_b", 0.0},
                                     {"shaking_b_pi4", "shaking_b", 0.25 * M_PI}};
   const std::vector<std::pair<std::string, double>> jam_bottles{{"bottle_jam_b4", 40.0}, {"bottle_jam_b3", 80.0}};
-  std::map<std::string, Stage> stages;
-  const auto stage = [&](const std::string& source) -> const Stage& {
-    if (!stages.count(source)) stages.emplace(source, stageFor(context, library, scene, source, receiver));
-    return stages.at(source);
+  std::map<std::pair<std::string, std::string>, Stage> stages;
+  // A stage per (source, receiver), planned for the demands of its first use.
+  const auto stageInto = [&](const std::string& source, const std::string& into,
+                             const std::vector<Demand>& demands) -> const Stage& {
+    const auto key = std::make_pair(source, into);
+    if (!stages.count(key)) stages.emplace(key, stageFor(context, library, scene, source, into, demands));
+    return stages.at(key);
+  };
+  const auto stage = [&](const std::string& source, const std::vector<Demand>& demands) -> const Stage& {
+    return stageInto(source, receiver, demands);
   };
   std::vector<Json> table2;
   std::vector<std::vector<std::string>> rows;
   for (const auto& [source, t_max] : jam_bottles) {
-    const Stage& st = stage(source);
-    const double fill = kJamFill * capacityMass(st.held.source, peas);
-    const double target = kJamTarget * capacityMass(st.held.receiver, peas);
+    const double fill = kJamFill, target = kJamTarget;
+    const Stage& st = stage(source, {{peas, fill, target}});
     for (const Method& method : methods) {
       int failures = 0;
       std::vector<double> durations;
       for (int r = 0; r < (quick ? 1 : kTable2Runs); ++r) {
         FlowControlRequest request;
-        request.target_amount = std::min(target, 0.8 * fill);
+        request.target_amount = target;
         request.max_duration = t_max;
         request.skills = {method.skill};
         request.fixed_phi = method.phi;
         request.use_onset = false;
         const Run run = pourOnce(model, st, peas, fill, request, 1 + r);
-        if (std::getenv("DECANT_BENCH_FLOW_DEBUG"))
-          std::cerr << source << " " << method.name << " run " << r << ": reached " << run.result.target_reached
-                    << " status " << static_cast<int>(run.result.status) << " failure '" << run.result.failure
-                    << "' poured " << run.result.poured << " in " << run.in_receiver << " spilled " << run.spilled
-                    << " dur " << run.result.duration << " max_theta " << run.result.max_theta << " limited "
-                    << run.result.tilt_limited << " limit " << run.result.tilt_limit << " refusals "
-                    << run.result.refusals << " onset " << run.result.predicted_onset.value_or(-1) << "\n";
         if (run.result.target_reached) durations.push_back(run.result.duration);
         else ++failures;
       }
@@ -196,20 +286,25 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
   struct Case {
     std::string source;
     std::string material;
+    double t_max;     ///< [s]
+    bool jam_amounts; ///< kJamFill and kJamTarget as in (a) (else kFreeFill and kFreeTarget).
   };
-  std::vector<Case> cases{{"bottle_jam_b4", "peas"}, {"bottle_jam_b3", "peas"}, {"cup_wide", "rice"},
-                          {"bottle_water", "water"}, {"jar_coffee", "coffee_powder"}};
+  std::vector<Case> cases{{"bottle_jam_b4", "peas", 40.0, true},
+                          {"bottle_jam_b3", "peas", 80.0, true},
+                          {"cup_wide", "rice", kFreeTmax, false},
+                          {"bottle_water", "water", kFreeTmax, false},
+                          {"jar_coffee", "coffee_powder", kFreeTmax, false}};
   if (quick) cases.resize(2);
   std::vector<Json> selection;
   rows.clear();
   long within_six = 0;
   const std::vector<std::string> skills{"tipping", "shaking_a", "shaking_b"};
   for (const Case& c : cases) {
-    const Stage& st = stage(c.source);
     const MaterialModel material = library.material(c.material);
-    const double fill = kJamFill * capacityMass(st.held.source, material);
-    const double receiver_capacity = capacityMass(st.held.receiver, material);
-    const double target = std::min(kJamTarget * receiver_capacity, 0.8 * fill);
+    const double receiver_capacity = capacityMass(library.container(receiver), material);
+    const double fill = c.jam_amounts ? kJamFill : kFreeFill * capacityMass(library.container(c.source), material);
+    const double target = c.jam_amounts ? kJamTarget : std::min(kFreeTarget * receiver_capacity, 0.8 * fill);
+    const Stage& st = stage(c.source, {{material, fill, target}});
     // The best skill: the highest mean score (100 * receiver fraction / s, REFERENCE §2) alone.
     std::string best;
     double best_score = -1.0;
@@ -219,7 +314,7 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
       for (int r = 0; r < (quick ? 1 : kBestSkillRuns); ++r) {
         FlowControlRequest request;
         request.target_amount = target;
-        request.max_duration = 60.0;
+        request.max_duration = c.t_max;
         request.skills = {skill};
         request.fixed_phi = 0.25 * M_PI;
         const Run run = pourOnce(model, st, material, fill, request, 100 + r);
@@ -228,47 +323,59 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
       scores[skill] = mean(s);
       if (scores[skill] > best_score) best_score = scores[skill], best = skill;
     }
-    SkillSelector selector = SkillSelector::flowControl();
-    int trials = 0;
-    bool found = false;
-    for (int t = 1; t <= kMaxSelectionTrials && !found; ++t) {
-      const std::vector<double> p = selector.probabilities();
-      const std::string preferred = selector.names()[static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin())];
-      if (preferred == best) {
-        trials = t;
-        found = true;
-        break;
+    // Learning runs from the seed's initial scores: trials until the skill the selector prefers
+    // at a trial's start is the best one (kMaxSelectionTrials + 1: not within kMaxSelectionTrials).
+    std::vector<double> trial_counts;
+    for (int repeat = 0; repeat < (quick ? 1 : kSelectionRepeats); ++repeat) {
+      SkillSelector selector = SkillSelector::flowControl();
+      int trials = kMaxSelectionTrials + 1;
+      for (int t = 1; t <= kMaxSelectionTrials; ++t) {
+        const std::vector<double> p = selector.probabilities();
+        const auto preferred = static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin());
+        if (selector.names()[preferred] == best) {
+          trials = t;
+          break;
+        }
+        FlowControlRequest request;
+        request.target_amount = target;
+        request.max_duration = c.t_max;
+        request.selector = &selector;
+        request.fixed_phi = 0.25 * M_PI;
+        pourOnce(model, st, material, fill, request, 200 + 100 * static_cast<std::uint64_t>(repeat) + t);
       }
-      FlowControlRequest request;
-      request.target_amount = target;
-      request.max_duration = 60.0;
-      request.selector = &selector;
-      request.fixed_phi = 0.25 * M_PI;
-      pourOnce(model, st, material, fill, request, 200 + t);
+      trial_counts.push_back(trials);
     }
-    within_six += found && trials <= 6;
+    const double trials = median(trial_counts);
+    const bool found = trials <= kMaxSelectionTrials;
+    within_six += trials <= 6.0;
     Json row;
     row.set("source", c.source).set("material", c.material).set("best_skill", best);
     Json sj;
     for (const auto& [skill, score] : scores) sj.set(skill, score);
     row.set("single_skill_scores", sj);
-    row.set("trials_until_best", found ? trials : -1);
+    row.set("trials_until_best", found ? trials : -1.0);
+    row.set("trials_per_learner", trial_counts);
     selection.push_back(row);
-    rows.push_back({c.source + "/" + c.material, best, found ? std::to_string(trials) : "> " + std::to_string(kMaxSelectionTrials)});
+    std::string counts;
+    for (double n : trial_counts) {
+      if (!counts.empty()) counts += ' ';
+      if (n > kMaxSelectionTrials) counts += '>';
+      counts += std::to_string(n > kMaxSelectionTrials ? kMaxSelectionTrials : static_cast<int>(n));
+    }
+    rows.push_back({c.source + "/" + c.material, best, found ? fixed(trials, 0) : "> " + std::to_string(kMaxSelectionTrials), counts});
   }
   json.set("skill_selection", selection);
   json.set("skill_selection_within_6_fraction", cases.empty() ? 0.0 : double(within_six) / double(cases.size()));
   out << "\n(b) skill selection: trials until the best skill is preferred\n";
-  printTable(out, {"case", "best skill", "trials"}, rows);
+  printTable(out, {"case", "best skill", "trials (median)", "per learner"}, rows);
 
   // (c) CMA-ES on phi.
   std::vector<Json> phi_runs;
   std::vector<double> improvements;
   rows.clear();
   {
-    const Stage& st = stage("bottle_jam_b3");
-    const double fill = kJamFill * capacityMass(st.held.source, peas);
-    const double target = std::min(kJamTarget * capacityMass(st.held.receiver, peas), 0.8 * fill);
+    const double fill = kJamFill, target = kJamTarget;
+    const Stage& st = stage("bottle_jam_b3", {{peas, fill, target}});
     for (int repeat = 0; repeat < (quick ? 1 : kPhiRepeats); ++repeat) {
       OnlineParameterLearner learner = OnlineParameterLearner::shakingAxis(static_cast<std::uint64_t>(repeat + 1));
       std::vector<double> times;
@@ -301,7 +408,15 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
   std::vector<double> targets{0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
   std::vector<std::string> materials{"rice", "peas", "water"};
   if (quick) targets = {0.1, 0.3}, materials = {"rice"};
-  const Stage& jug = stage("jug_measuring");
+  const std::string accuracy_source = "jug_measuring", accuracy_receiver = "receiver_cup";
+  std::vector<Demand> accuracy_demands;
+  for (const std::string& name : materials) {
+    const MaterialModel material = library.material(name);
+    const double capacity = capacityMass(library.container(accuracy_receiver), material);
+    const double fill = kAccuracyFill * capacityMass(library.container(accuracy_source), material);
+    for (double fraction : targets) accuracy_demands.push_back({material, fill, fraction * capacity});
+  }
+  const Stage& jug = stageInto(accuracy_source, accuracy_receiver, accuracy_demands);
   std::vector<double> errors_onset, errors_plain, overshoot_onset, overshoot_plain;
   std::vector<Json> accuracy;
   rows.clear();

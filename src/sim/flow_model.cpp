@@ -45,6 +45,11 @@ void validate(const FlowModelParameters& p) {
                        p.small_opening_trickle <= 1.0,
                    "small_opening_trickle", "must lie in [0, 1]");
   requireParameter(nonnegative(p.cohesion_head), "cohesion_head", "must be non-negative");
+  requireParameter(nonnegative(p.repose_drop), "repose_drop", "must be non-negative");
+  requireParameter(nonnegative(p.fluidizing_onset), "fluidizing_onset", "must be non-negative");
+  requireParameter(std::isfinite(p.fluidizing_acceleration) && p.fluidizing_acceleration > p.fluidizing_onset,
+                   "fluidizing_acceleration", "must exceed fluidizing_onset");
+  requireParameter(positive(p.avalanche_time), "avalanche_time", "must be positive");
   requireParameter(positive(p.viscous_reference), "viscous_reference", "must be positive");
   requireParameter(nonnegative(p.viscous_exponent), "viscous_exponent", "must be non-negative");
   requireParameter(nonnegative(p.amount_noise), "amount_noise", "must be non-negative");
@@ -111,6 +116,12 @@ FlowModel::FlowModel(const ContainerModel& container, const MaterialModel& mater
             "'" + material_.name + "' needs a positive grain diameter");
     require(material_.cohesion >= 0 && material_.cohesion <= 3, "material",
             "'" + material_.name + "' cohesion class must be 0..3");
+    require(std::isfinite(material_.friction) && material_.friction >= 0.0, "material",
+            "'" + material_.name + "' needs a finite, non-negative friction coefficient");
+    // The static angle of repose from Coulomb friction: a grain on the surface slides once the
+    // slope's tangent exceeds the friction coefficient, tan(alpha_s) = mu (docs/flow_model.md).
+    static_repose_ = std::atan(material_.friction);
+    dynamic_repose_ = std::max(0.0, static_repose_ - parameters_.repose_drop);
   }
   require(hasInnerGeometry(container_.inner), "container",
           "'" + container_.name + "' has no inner geometry (radius or footprint, and height)");
@@ -140,12 +151,16 @@ void FlowModel::reset() {
   mass_ = fill_mass_;
   last_outflow_ = total_outflow_ = exit_speed_ = 0.0;
   jammed_ = flowing_ = releasing_ = false;
+  avalanche_ = excess_left_ = 0.0;
   rotation_ = Eigen::Matrix3d::Identity();
   tilt_ = 0.0;
+  surface_angle_ = 0.0;
+  tip_axis_ = -Vec3::UnitY();  // advance()'s tilt about +y lowers +x: u turns from z about -y
+  surface_rotation_ = rotation_;
   random_ = RandomStream(seed_);
   noise_ = RandomStream(seed_).child(1);
   lip_ = volume_->lowestMouthPoint(rotation_);
-  level_ = volume_->surfaceLevel(mass_ / material_.bulk_density, rotation_);
+  level_ = volume_->surfaceLevel(mass_ / material_.bulk_density, surface_rotation_);
   level_valid_ = true;
   com_valid_ = false;
 }
@@ -167,6 +182,14 @@ double FlowModel::beverlooRate() const {
   // pass one or two at a time, a trickle of the rate at D - k d = d (ours).
   if (effective > d) return scale * std::pow(effective, 2.5);
   return parameters_.small_opening_trickle * scale * std::pow(d, 2.5);
+}
+
+double FlowModel::dischargeSpeed() const {
+  if (material_.kind == MaterialKind::Liquid) return std::numeric_limits<double>::infinity();
+  const double d = material_.grain_diameter;
+  const double effective = std::max(container_.inner.mouth_opening - parameters_.beverloo_k * d, d);
+  // W = C rho_b sqrt(g) D_eff^2.5 through the area pi D_eff^2 / 4 at bulk density rho_b.
+  return 4.0 * parameters_.beverloo_c / kPi * std::sqrt(kGravity * effective);
 }
 
 double FlowModel::jamRate() const {
@@ -202,7 +225,7 @@ double FlowModel::archBreakRate(const Vec3& acceleration) const {
 
 double FlowModel::dischargeRate(double head) const {
   const FlowModelParameters& p = parameters_;
-  const double width = volume_->lipWidth(head, rotation_);
+  const double width = volume_->lipWidth(head, surface_rotation_);
   // REFERENCE §5 (weir): q = (2/3) C_d b sqrt(2 g) h^(3/2) [m^3/s].
   const double weir = 2.0 / 3.0 * p.weir_discharge * width * std::sqrt(2.0 * kGravity) * std::pow(head, 1.5);
   if (material_.kind == MaterialKind::Liquid) {
@@ -226,23 +249,48 @@ void FlowModel::step(const FlowInput& input, double dt) {
   const bool solid = material_.kind != MaterialKind::Liquid;
   const bool cohesive = solid && material_.cohesion > 0;
 
-  if (!(input.rotation == rotation_)) {
-    rotation_ = input.rotation;
-    level_valid_ = false;
-    com_valid_ = false;
-  }
+  const bool turned = !(input.rotation == rotation_);
+  rotation_ = input.rotation;
   const Vec3 u = rotation_.transpose() * Vec3::UnitZ();
   const double tilt = std::acos(std::clamp(u.z(), -1.0, 1.0));
   const double tilt_increase = std::max(0.0, tilt - tilt_);
   tilt_ = tilt;
 
+  // The granular surface (docs/flow_model.md, "Angle of repose"): at rest it may stand inclined
+  // up to the static angle of repose before it avalanches; while the material flows it slides down
+  // to the dynamic angle (releasing what lay between the two: the initial burst, seed 001 §8.1.1);
+  // once the flow stops the static angle holds it again; shaking and tapping flatten it towards
+  // horizontal (ours: fluidizing_onset .. fluidizing_acceleration). It never leans more than the container does (it
+  // was horizontal upright). The volumes are taken at the rotation for which a horizontal surface
+  // lies where the inclined one does: the container turned back by that angle about the tipping
+  // axis (horizontal, orthogonal to the downhill direction; kept when upright or upside down,
+  // where it is undefined).
+  const double previous_angle = surface_angle_;
+  double surface_angle = 0.0;
+  if (solid) {
+    const Vec3 axis = Vec3::UnitZ().cross(u);
+    if (axis.norm() > 1e-6) tip_axis_ = axis.normalized();
+    const double fluidized = std::clamp((input.acceleration.norm() - p.fluidizing_onset) /
+                                            (p.fluidizing_acceleration - p.fluidizing_onset),
+                                        0.0, 1.0);
+    surface_angle = std::min((flowing_ ? dynamic_repose_ : static_repose_) * (1.0 - fluidized), tilt);
+  }
+  if (turned || surface_angle != surface_angle_) {
+    surface_angle_ = surface_angle;
+    surface_rotation_ = surface_angle_ == 0.0 ? rotation_
+                                              : Eigen::Matrix3d(rotation_ * Eigen::AngleAxisd(surface_angle_, tip_axis_));
+    level_valid_ = false;
+    com_valid_ = false;
+  }
+  const Vec3 normal = surface_rotation_.transpose() * Vec3::UnitZ();  // the surface's, container frame
+
   const double volume = mass_ / material_.bulk_density;
   if (!level_valid_) {
-    level_ = volume_->surfaceLevel(volume, rotation_, level_);
+    level_ = volume_->surfaceLevel(volume, surface_rotation_, level_);
     level_valid_ = true;
   }
-  lip_ = volume_->lowestMouthPoint(rotation_);
-  const double lip_level = u.dot(lip_);
+  lip_ = volume_->lowestMouthPoint(surface_rotation_);
+  const double lip_level = normal.dot(lip_);
   const double head = level_ - lip_level;
 
   // Arches break under shaking (and collapse now and then when the tilt grows).
@@ -251,8 +299,19 @@ void FlowModel::step(const FlowInput& input, double dt) {
     if (hazard > 0.0 && random_.uniform() < 1.0 - std::exp(-hazard)) jammed_ = false;
   }
 
+  // What lies above the lip (the excess), and of it what an avalanche released: when the granular
+  // surface drops (the flow starts and the surface slides to the dynamic angle, or vibration
+  // flattens it), what the drop brought above the lip runs out within about avalanche_time, faster
+  // than the weir over the lip would let it, limited by Beverloo's rate through the opening (ours).
+  double excess = 0.0;
+  if (head > 0.0 && mass_ > 0.0)
+    excess = std::max(0.0, volume - volume_->volumeBelow(lip_level, surface_rotation_)) * material_.bulk_density;
+  if (solid) {
+    if (surface_angle_ < previous_angle - 1e-12) avalanche_ += std::max(0.0, excess - excess_left_);
+    avalanche_ = std::min(avalanche_, excess);
+  }
   double outflow = 0.0;
-  if (!jammed_ && head > 0.0 && mass_ > 0.0) {
+  if (!jammed_ && excess > 0.0) {
     double rate = 0.0;
     if (cohesive) {
       // A cohesive solid stands above the lip until the head exceeds its cohesion head (lowered by
@@ -263,14 +322,21 @@ void FlowModel::step(const FlowInput& input, double dt) {
     } else {
       rate = dischargeRate(head);
     }
-    if (rate > 0.0) {
-      const double excess = std::max(0.0, volume - volume_->volumeBelow(lip_level, rotation_)) * material_.bulk_density;
-      outflow = std::min({rate * dt, excess, mass_});
-      if (outflow < kNegligibleMass) outflow = 0.0;
-      if (releasing_ && outflow >= excess - kNegligibleMass) releasing_ = false;  // the clump is out
+    double avalanche = 0.0;
+    if (avalanche_ > 0.0) {
+      avalanche = avalanche_ * (1.0 - std::exp(-dt / p.avalanche_time));
+      avalanche = std::min(avalanche, beverlooRate() * dt);
     }
+    // The rest of the excess leaves at the table's rate; a solid's whole step at most at W.
+    double steady = std::min(rate * dt, excess - avalanche_);
+    if (solid) steady = std::min(steady, std::max(0.0, beverlooRate() * dt - avalanche));
+    outflow = std::min({avalanche + steady, excess, mass_});
+    if (outflow < kNegligibleMass) outflow = 0.0;
+    avalanche_ = std::max(0.0, avalanche_ - std::min(avalanche, outflow));
+    if (releasing_ && outflow >= excess - kNegligibleMass) releasing_ = false;  // the clump is out
   }
   if (head <= 0.0) releasing_ = false;
+  excess_left_ = excess - outflow;
 
   // Clogging (REFERENCE §5): arches form while grains flow when D/d < clog_free_ratio, and a stop
   // leaves one with a probability rising to 1 at clog_certain_ratio.
@@ -291,7 +357,9 @@ void FlowModel::step(const FlowInput& input, double dt) {
   }
   last_outflow_ = outflow;
   flowing_ = outflow > 0.0;
-  exit_speed_ = flowing_ ? std::sqrt(2.0 * kGravity * std::max(head, kMinExitHead)) : 0.0;
+  // Torricelli's speed of the head; a solid's stream leaves no faster than Beverloo's discharge
+  // speed through the opening (a grain stream is not accelerated by the head above it).
+  exit_speed_ = flowing_ ? std::min(std::sqrt(2.0 * kGravity * std::max(head, kMinExitHead)), dischargeSpeed()) : 0.0;
 }
 
 double FlowModel::materialMass() const { return mass_; }
@@ -300,10 +368,10 @@ Vec3 FlowModel::centreOfMass() const {
   if (!com_valid_) {
     const double volume = mass_ / material_.bulk_density;
     if (!level_valid_) {
-      level_ = volume_->surfaceLevel(volume, rotation_, level_);
+      level_ = volume_->surfaceLevel(volume, surface_rotation_, level_);
       level_valid_ = true;
     }
-    com_ = volume > 0.0 ? volume_->centroidBelow(level_, rotation_) : volume_->centroid(0.0, rotation_);
+    com_ = volume > 0.0 ? volume_->centroidBelow(level_, surface_rotation_) : volume_->centroid(0.0, surface_rotation_);
     com_valid_ = true;
   }
   return com_;
@@ -317,6 +385,9 @@ bool FlowModel::jammed() const { return jammed_; }
 Vec3 FlowModel::lipPoint() const { return lip_; }
 double FlowModel::exitSpeed() const { return exit_speed_; }
 double FlowModel::bestShakeAngle() const { return best_angle_; }
+double FlowModel::staticRepose() const { return static_repose_; }
+double FlowModel::dynamicRepose() const { return dynamic_repose_; }
+double FlowModel::surfaceAngle() const { return surface_angle_; }
 const InnerVolume& FlowModel::volume() const { return *volume_; }
 const FlowModelParameters& FlowModel::parameters() const { return parameters_; }
 double FlowModel::amountNoise() { return parameters_.amount_noise * noise_.normal(); }

@@ -21,12 +21,13 @@ const ModelLibrary& library() {
   return instance;
 }
 
-/// The shaking skills' motions (REFERENCE §2): 2.5 Hz sinusoids; A 0.08 m vertical with the source
-/// upside down, B(phi) 0.032 m along [sin phi, 0, -cos phi] in the source frame at a pouring tilt.
+/// The shaking skills' motions (REFERENCE §2; src/skills/flow_skills.cpp): 2.5 Hz one-sided
+/// strokes s(t) = stroke / 2 (1 - cos(2 pi f t)); A 0.08 m vertical with the source upside down,
+/// B(phi) 0.032 m along [sin phi, 0, -cos phi] in the source frame at a pouring tilt.
 struct Shake {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Vec3 direction = Vec3::UnitZ();  // world
-  double amplitude = 0.0;          // [m]
+  double stroke = 0.0;             // [m]
   double frequency = 2.5;          // [Hz]
 
   static Shake a() { return {tiltX(kPi), Vec3::UnitZ(), 0.08}; }
@@ -35,7 +36,7 @@ struct Shake {
   }
   FlowInput at(double t) const {
     const double w = 2.0 * kPi * frequency;
-    return {rotation, -amplitude * w * w * std::sin(w * t) * direction};
+    return {rotation, 0.5 * stroke * w * w * std::cos(w * t) * direction};
   }
 };
 
@@ -55,9 +56,11 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
-/// The tilt at which shaking B runs in these tests: 0.3 rad past the onset of `fill` [kg].
+/// The tilt at which shaking B runs in these tests: 0.3 rad past where `fill` [kg] starts to flow
+/// (the geometric onset plus the static angle of repose).
 double shakingTilt(const FlowModel& flow, double fill, const MaterialModel& material) {
-  return flow.volume().onsetTilt(fill / material.bulk_density, Eigen::Matrix3d::Identity(), Vec3::UnitY()) + 0.3;
+  return flow.volume().onsetTilt(fill / material.bulk_density, Eigen::Matrix3d::Identity(), Vec3::UnitY()) +
+         flow.staticRepose() + 0.3;
 }
 
 TEST(FlowModel, WeirLawForWaterWithAKnownHead) {
@@ -105,8 +108,16 @@ TEST(FlowModel, BeverlooRateForRiceThroughABottleNeck) {
   flow.step({tiltX(kPi), Vec3::Zero()}, kDt);  // upside down: a deep head, Beverloo limits
   EXPECT_NEAR(flow.lastOutflow() / kDt, expected, 1e-9 * expected);
   EXPECT_DOUBLE_EQ(flow.jamRate(), 0.0);
+  // The stream leaves at Beverloo's mean discharge speed, W / (rho_b pi D_eff^2 / 4), not at the
+  // head's Torricelli speed (about 1.2 m/s here).
+  const double beverloo_speed = 4.0 * 0.58 / kPi * std::sqrt(kGravity * (0.021 - 1.5 * 0.002));
+  EXPECT_NEAR(flow.dischargeSpeed(), beverloo_speed, 1e-12);
+  EXPECT_NEAR(flow.exitSpeed(), beverloo_speed, 1e-12);
+  EXPECT_LT(flow.exitSpeed(), 0.4);
 
-  // Just past the onset the head over the lip cannot feed Beverloo's rate: the weir caps it.
+  // Just past the onset the head over the lip cannot feed Beverloo's rate: the weir caps it. The
+  // surface stands at the static angle of repose: the head is that of the container turned back
+  // by it about the tipping axis.
   FlowModel shallow(bottle, rice, 0.2, 3);
   const double v = 0.2 / rice.bulk_density;
   const double onset = shallow.volume().onsetTilt(v, Eigen::Matrix3d::Identity(), Vec3::UnitY(), 1e-6);
@@ -115,8 +126,10 @@ TEST(FlowModel, BeverlooRateForRiceThroughABottleNeck) {
   const double weir = rice.bulk_density * 2.0 / 3.0 * 0.62 * shallow.volume().lipWidth(head, r) *
                       std::sqrt(2.0 * kGravity) * std::pow(head, 1.5);
   ASSERT_LT(weir, expected);
-  shallow.step({r, Vec3::Zero()}, 1e-4);
+  shallow.step({tiltX(onset + shallow.staticRepose() + 0.004), Vec3::Zero()}, 1e-4);
+  EXPECT_NEAR(shallow.surfaceAngle(), std::atan(rice.friction), 1e-12);
   EXPECT_NEAR(shallow.lastOutflow() / 1e-4, weir, 1e-9 * weir);
+  EXPECT_NEAR(shallow.exitSpeed(), std::sqrt(2.0 * kGravity * std::max(head, 1e-3)), 1e-9);  // below Beverloo's
 }
 
 TEST(FlowModel, GrainScaleOpeningsTrickleAndOversizedGrainsDoNotPass) {
@@ -142,16 +155,133 @@ TEST(FlowModel, NoFlowBelowTheOnsetTiltFlowAbove) {
       const double onset = flow.volume().onsetTilt(fill / m.bulk_density, Eigen::Matrix3d::Identity(), Vec3::UnitY());
       ASSERT_GT(onset, 0.3) << name;
       ASSERT_LT(onset, kPi) << name;
-      for (double tilt = 0.0; tilt < onset - 0.01; tilt += 0.01) flow.advance(tilt, kDt);
-      for (int i = 0; i < 100; ++i) flow.advance(onset - 0.01, kDt);
+      // Grains stand at their static angle of repose, atan(friction): they start that much later.
+      const double start = onset + (m.kind == MaterialKind::Liquid ? 0.0 : std::atan(m.friction));
+      EXPECT_DOUBLE_EQ(flow.staticRepose(), m.kind == MaterialKind::Liquid ? 0.0 : std::atan(m.friction));
+      for (double tilt = 0.0; tilt < start - 0.01; tilt += 0.01) flow.advance(tilt, kDt);
+      for (int i = 0; i < 100; ++i) flow.advance(start - 0.01, kDt);
       EXPECT_EQ(flow.totalOutflow(), 0.0) << name << " " << material;
       EXPECT_FALSE(flow.flowing());
       EXPECT_EQ(flow.exitSpeed(), 0.0);
-      for (int i = 0; i < 10; ++i) flow.advance(onset + 0.03, kDt);
+      for (int i = 0; i < 10; ++i) flow.advance(start + 0.03, kDt);
       EXPECT_GT(flow.totalOutflow(), 1e-4) << name << " " << material;
       EXPECT_TRUE(flow.flowing()) << name << " " << material;
     }
   }
+}
+
+/// Tilts `flow` from upright at `velocity` [rad/s] until it flows; the tilt where it started
+/// (pi when it never did within `max_tilt`).
+double tiltUntilFlow(FlowModel& flow, double velocity, double max_tilt = kPi) {
+  for (double tilt = 0.0; tilt <= max_tilt; tilt += velocity * kDt) {
+    flow.advance(tilt, kDt);
+    if (flow.flowing()) return tilt;
+  }
+  return kPi;
+}
+
+TEST(FlowModel, GrainsStartLaterThanWaterByTheirStaticAngleOfRepose) {
+  // Seed 001 §8.1.1's containers hold grains past a liquid's onset: the surface stands at the
+  // static angle of repose, atan(friction) (rice 0.42 rad, peas 0.29 rad), before it avalanches.
+  const ContainerModel cup = library().container("cup_wide");
+  const double volume = 0.4 * kPi * 0.034 * 0.034 * cup.inner.height;
+  auto start = [&](const char* name) {
+    const MaterialModel m = library().material(name);
+    FlowModel flow(cup, m, volume * m.bulk_density, 5);
+    return tiltUntilFlow(flow, 0.05);
+  };
+  const double water = start("water"), rice = start("rice"), peas = start("peas");
+  ASSERT_LT(water, 1.2);
+  EXPECT_NEAR(rice - water, std::atan(library().material("rice").friction), 0.03);
+  EXPECT_NEAR(peas - water, std::atan(library().material("peas").friction), 0.03);
+}
+
+TEST(FlowModel, TheInitialBurstOutpoursASteadyPourAtTheSameTilt) {
+  // Once grains flow the surface slides down to the dynamic angle: what lay between the static and
+  // the dynamic surface leaves at once, limited by the weir over the lip (seed 001 §8.1.1's large
+  // initial flow). Tilted slowly to the onset and held there, rice pours in its first 0.5 s more
+  // than a steady pour reaching the same tilt (already flowing, so the surface is at the dynamic
+  // angle) does in 0.5 s, and more than water held at its own onset.
+  const ContainerModel cup = library().container("cup_wide");
+  const MaterialModel rice = library().material("rice");
+  const double fill = 0.15;
+  auto firstHalfSecond = [&](FlowModel& flow, double velocity) {
+    const double onset = tiltUntilFlow(flow, velocity);
+    const double before = flow.totalOutflow();
+    for (int i = 0; i < 25; ++i) flow.advance(onset, kDt);  // held at the onset tilt for 0.5 s
+    return std::make_pair(onset, flow.totalOutflow() - before);
+  };
+  FlowModel slow(cup, rice, fill, 7);
+  const auto [onset, burst] = firstHalfSecond(slow, 0.02);
+  EXPECT_GT(burst, 0.01);  // about 20 g at once
+  EXPECT_LT(slow.surfaceAngle(), slow.staticRepose() - 0.5 * slow.parameters().repose_drop);
+  // The steady pour: flowing already from below, it reaches the same tilt with its surface at the
+  // dynamic angle and then pours what is above the lip there.
+  FlowModel steady(cup, rice, fill, 7);
+  double tilt = 0.0;
+  while (tilt < onset - 0.1) steady.advance(tilt += 0.02 * kDt, kDt);
+  for (int i = 0; i < 2000 && !steady.flowing(); ++i) steady.advance(tilt += 0.02 * kDt, kDt);  // to its onset
+  ASSERT_TRUE(steady.flowing());
+  while (tilt < onset + 0.15) steady.advance(tilt += 0.02 * kDt, kDt);  // a steady pour, past the burst
+  const double before = steady.totalOutflow();
+  for (int i = 0; i < 25; ++i) steady.advance(tilt += 0.02 * kDt, kDt);
+  const double steady_half_second = steady.totalOutflow() - before;
+  EXPECT_GT(steady_half_second, 0.0);
+  EXPECT_GT(burst, 3.0 * steady_half_second) << burst << " vs " << steady_half_second;
+  // Without the drop to a dynamic angle there is no burst.
+  FlowModelParameters flat;
+  flat.repose_drop = 0.0;
+  FlowModel no_drop(cup, rice, fill, 7, flat);
+  EXPECT_LT(firstHalfSecond(no_drop, 0.02).second, 0.2 * burst);
+  // The same seed gives the same burst.
+  FlowModel again(cup, rice, fill, 7);
+  EXPECT_EQ(firstHalfSecond(again, 0.02).second, burst);
+}
+
+TEST(FlowModel, ReposeHysteresisTiltedBackGrainsRestartOnlyPastTheStaticAngle) {
+  // Flowing grains stop when tilted back; the static angle holds them again, so they restart only
+  // about repose_drop past the tilt where they stopped; water restarts where it stopped.
+  const ContainerModel cup = library().container("cup_wide");
+  auto restartGap = [&](const char* name) {
+    const MaterialModel m = library().material(name);
+    FlowModel flow(cup, m, 0.15 * m.bulk_density / 850.0, 8);
+    double tilt = tiltUntilFlow(flow, 0.05);
+    for (int i = 0; i < 100; ++i) flow.advance(tilt += 0.05 * kDt, kDt);  // pour 2 s
+    EXPECT_TRUE(flow.flowing()) << name;
+    for (int i = 0; i < 150; ++i) flow.advance(tilt, kDt);  // held 3 s: what is above the lip drains
+    double stop = -1.0;  // where it stopped while tilting back
+    for (int i = 0; i < 20; ++i) {
+      flow.advance(tilt -= 0.1 * kDt, kDt);  // back by 0.04 rad
+      if (stop < 0.0 && !flow.flowing()) stop = tilt;
+    }
+    EXPECT_FALSE(flow.flowing()) << name;
+    const double mass = flow.materialMass();
+    for (int i = 0; i < 50; ++i) flow.advance(tilt, kDt);
+    EXPECT_EQ(flow.materialMass(), mass) << name;  // at rest
+    for (int i = 0; i < 2000 && !flow.flowing(); ++i) flow.advance(tilt += 0.01 * kDt, kDt);
+    EXPECT_TRUE(flow.flowing()) << name;
+    return tilt - stop;
+  };
+  const FlowModelParameters p;
+  EXPECT_NEAR(restartGap("rice"), p.repose_drop, 0.015);
+  EXPECT_NEAR(restartGap("water"), 0.0, 0.005);
+}
+
+TEST(FlowModel, ShakingFlattensAGranularSurfaceBelowItsAngleOfRepose) {
+  // Between the liquid onset and the static angle of repose rice stays; shaking at the
+  // fluidizing acceleration lets its surface avalanche towards horizontal, and it pours.
+  const ContainerModel cup = library().container("cup_wide");
+  const MaterialModel rice = library().material("rice");
+  const double fill = 0.15;
+  FlowModel still(cup, rice, fill, 9), shaken(cup, rice, fill, 9);
+  const double onset = still.volume().onsetTilt(fill / rice.bulk_density, Eigen::Matrix3d::Identity(), Vec3::UnitY());
+  const double tilt = onset + 0.5 * still.staticRepose();
+  for (int i = 0; i < 50; ++i) {
+    still.advance(tilt, kDt);
+    shaken.step({tiltX(tilt), Vec3(0.0, 0.0, i % 10 == 5 ? still.parameters().fluidizing_acceleration : 0.0)}, kDt);
+  }
+  EXPECT_EQ(still.totalOutflow(), 0.0);
+  EXPECT_GT(shaken.totalOutflow(), 0.005);
 }
 
 TEST(FlowModel, MassIsConserved) {
@@ -337,8 +467,8 @@ TEST(FlowModel, CohesivePowderLeavesInClumpsAndTappingMakesThemSmaller) {
     FlowModel flow(jar, m, 0.1 * m.bulk_density / 350.0, 4);
     int count = 0;
     bool was = false;
-    for (int i = 0; i < 3000; ++i) {  // tip at 0.03 rad/s to 1.8 rad, a tap every 0.5 s
-      FlowInput input{tiltX(std::min(1.8, i * kDt * 0.03)), Vec3(0.0, 0.0, tap > 0.0 && i % 25 == 0 ? tap : 0.0)};
+    for (int i = 0; i < 3000; ++i) {  // tip at 0.04 rad/s to 2.2 rad, a tap every 0.5 s
+      FlowInput input{tiltX(std::min(2.2, i * kDt * 0.04)), Vec3(0.0, 0.0, tap > 0.0 && i % 25 == 0 ? tap : 0.0)};
       flow.step(input, kDt);
       if (flow.flowing() && !was) ++count;
       was = flow.flowing();
@@ -348,14 +478,14 @@ TEST(FlowModel, CohesivePowderLeavesInClumpsAndTappingMakesThemSmaller) {
   };
   const int rice = starts("rice", 0.0), coffee = starts("coffee_powder", 0.0), tapped = starts("coffee_powder", 30.0);
   EXPECT_LE(rice, 2);        // a free-flowing stream
-  EXPECT_GE(coffee, 4);      // clumps
+  EXPECT_GE(coffee, rice + 2); // clumps (each one an avalanche of the standing powder)
   EXPECT_GT(tapped, coffee); // smaller, more frequent clumps
-  // A cohesive powder stands above the lip: no flow just past the geometric onset.
+  // A cohesive powder stands above the lip: no flow just past the onset of its inclined surface.
   const MaterialModel coffee_powder = library().material("coffee_powder");
   FlowModel flow(jar, coffee_powder, 0.1, 4);
   const double onset =
       flow.volume().onsetTilt(0.1 / coffee_powder.bulk_density, Eigen::Matrix3d::Identity(), Vec3::UnitY());
-  for (int i = 0; i < 50; ++i) flow.advance(onset + 0.02, kDt);
+  for (int i = 0; i < 50; ++i) flow.advance(onset + flow.staticRepose() + 0.02, kDt);
   EXPECT_EQ(flow.totalOutflow(), 0.0);
 }
 
@@ -412,16 +542,28 @@ TEST(FlowModel, ObservationNoiseIsSeededAndLeavesTheFlowAlone) {
 
 TEST(FlowModel, AdvanceTiltsTheXSideDownAndMovesTheCentreOfMass) {
   const ContainerModel cup = library().container("cup_wide");
-  const MaterialModel rice = library().material("rice");
-  FlowModel flow(cup, rice, 0.1, 1);
+  const MaterialModel water = library().material("water");
+  FlowModel flow(cup, water, 0.1, 1);
   const Vec3 upright = flow.centreOfMass();
   EXPECT_NEAR(upright.x(), 0.0, 1e-9);
-  EXPECT_NEAR(upright.z(), 0.5 * 0.1 / rice.bulk_density / (kPi * 0.034 * 0.034), 1e-9);  // half the fill height
+  EXPECT_NEAR(upright.z(), 0.5 * 0.1 / water.bulk_density / (kPi * 0.034 * 0.034), 1e-9);  // half the fill height
   flow.advance(0.5, kDt);
   EXPECT_GT(flow.lipPoint().x(), 0.03);
   EXPECT_GT(flow.centreOfMass().x(), 0.002);
   EXPECT_NEAR(flow.centreOfMass().y(), 0.0, 1e-9);
-  EXPECT_TRUE(flow.centreOfMass().isApprox(flow.volume().centroid(0.1 / rice.bulk_density, tiltX(0.5)), 1e-9));
+  EXPECT_TRUE(flow.centreOfMass().isApprox(flow.volume().centroid(0.1 / water.bulk_density, tiltX(0.5)), 1e-9));
+  // Rice turns with the container until its surface stands at the static angle of repose: its
+  // centre of mass is that of a liquid in the container turned back by that angle.
+  const MaterialModel rice = library().material("rice");
+  FlowModel grains(cup, rice, 0.1, 1);
+  grains.advance(0.2, kDt);  // below the static angle: the surface turned rigidly with the container
+  EXPECT_NEAR(grains.surfaceAngle(), 0.2, 1e-12);
+  EXPECT_TRUE(grains.centreOfMass().isApprox(grains.volume().centroid(0.1 / rice.bulk_density, Eigen::Matrix3d::Identity()), 1e-9));
+  grains.advance(0.5, kDt);
+  EXPECT_NEAR(grains.surfaceAngle(), std::atan(rice.friction), 1e-12);
+  EXPECT_TRUE(grains.centreOfMass().isApprox(
+      grains.volume().centroid(0.1 / rice.bulk_density, tiltX(0.5 - std::atan(rice.friction))), 1e-9));
+  EXPECT_LT(grains.centreOfMass().x(), flow.centreOfMass().x());
 }
 
 template <class F>
@@ -447,7 +589,19 @@ TEST(FlowModel, MisuseNamesTheArgument) {
   MaterialModel weightless = rice;
   weightless.bulk_density = 0.0;
   expectArgument("material", [&] { FlowModel(cup, weightless, 0.1, 1); });
+  MaterialModel slippery = rice;
+  slippery.friction = -0.1;
+  expectArgument("material", [&] { FlowModel(cup, slippery, 0.1, 1); });
   FlowModelParameters bad;
+  bad.repose_drop = -0.01;
+  expectArgument("parameters.repose_drop", [&] { FlowModel(cup, rice, 0.1, 1, bad); });
+  bad = {};
+  bad.avalanche_time = 0.0;
+  expectArgument("parameters.avalanche_time", [&] { FlowModel(cup, rice, 0.1, 1, bad); });
+  bad = {};
+  bad.fluidizing_acceleration = bad.fluidizing_onset;
+  expectArgument("parameters.fluidizing_acceleration", [&] { FlowModel(cup, rice, 0.1, 1, bad); });
+  bad = {};
   bad.jam_rate = -1.0;
   expectArgument("parameters.jam_rate", [&] { FlowModel(cup, rice, 0.1, 1, bad); });
   bad = {};

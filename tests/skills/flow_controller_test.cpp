@@ -305,10 +305,11 @@ TEST(FlowController, SameSeedGivesTheSameTrace) {
 
 TEST(FlowController, TheOnsetControllerAtLeastHalvesTheOvershootAtASmallTarget) {
   // Seed 001 §8.1.1: tipping overshoots the small target 0.1 because flow keeps arriving after the
-  // stop is decided. The receiver's scale sees the stream land after its free fall from the lip
-  // (LandingDelayRobot; the simulator alone credits it at once), so material in flight arrives
-  // after the stop; the onset controller slows down before the predicted onset and anticipates
-  // the stop by flow * lead time. Overshoot is measured on the ground truth.
+  // stop is decided: the initial burst of the grains (the flow model's static-to-dynamic angle of
+  // repose), and the receiver's scale seeing the stream only when it has landed after its free
+  // fall from the lip (the simulated robot credits it then), so material in flight arrives after
+  // the stop; the onset controller slows down before the predicted onset and anticipates the stop
+  // by flow * lead time. Overshoot is measured on the ground truth.
   const PourScene& s = scene("cup_wide");
   ASSERT_TRUE(s.ok);
   const double target = 0.1 * capacityMass(s, "rice");
@@ -317,16 +318,24 @@ TEST(FlowController, TheOnsetControllerAtLeastHalvesTheOvershootAtASmallTarget) 
   for (int onset = 0; onset < 2; ++onset) {
     for (std::uint64_t seed : seeds) {
       auto robot = makeRobot(s, "rice", kRiceFill, seed);
-      const double fall = robot->edgePose().translation().z() - s.at_pour.receiver_pose.translation().z();
-      testing::LandingDelayRobot scale(*robot, std::sqrt(2.0 * fall / kGravity));
       FlowControlRequest request = flowRequest(s, "rice", kRiceFill, target, 30.0);
       request.use_onset = onset == 1;
       request.skills = {"tipping"};
-      FlowController controller(scale, request);
+      FlowController controller(*robot, request);
       Trace trace;
       const FlowControlResult r = controller.run(trace);
       ASSERT_EQ(r.status, MachineStatus::Ended) << r.failure;
       overshoot[onset] += std::abs(robot->truth().in_receiver - target) / 4.0;
+      if (onset == 1) {
+        // Rice stands at its static angle of repose, atan(friction), before it flows: the predicted
+        // onset is the liquid one (the inner geometry's) plus about that angle.
+        const MaterialModel rice = s.library.material("rice");
+        const double liquid = InnerVolume(s.at_pour.source)
+                                  .onsetTilt(kRiceFill / rice.bulk_density, s.pour.source_pose.linear(),
+                                             tippingFrame(s.pour.source_edge).linear().col(0));
+        ASSERT_TRUE(r.predicted_onset.has_value());
+        EXPECT_NEAR(*r.predicted_onset, liquid + std::atan(rice.friction), 0.01);
+      }
     }
   }
   EXPECT_GT(overshoot[0], 0.0015) << "plain tipping was expected to overshoot by the material in flight";

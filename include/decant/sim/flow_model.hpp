@@ -6,7 +6,11 @@
 // probability that rises as opening / grain falls below about 5 (certain near 3); arches break
 // under shaking and tapping with a probability that depends on the shake direction and amplitude
 // relative to a container-specific best direction (so the best shaking axis phi is a property of
-// the container). Seeded; the same seed and inputs give the same outflow. See docs/flow_model.md.
+// the container). A granular or powder surface stands tilted up to its static angle of repose
+// (atan of the material's friction) before it avalanches, relaxes to the lower dynamic angle while
+// flowing (the initial burst of seed 001 §8.1.1) and is held by the static angle again once the
+// flow stops; such a stream leaves at about Beverloo's discharge speed. Seeded; the same seed and
+// inputs give the same outflow. See docs/flow_model.md.
 
 #include "decant/core/pose.hpp"
 #include "decant/core/random.hpp"
@@ -31,13 +35,17 @@ struct FlowModelParameters {
   double clog_free_ratio = 5.0;       ///< D / d above which the opening never clogs.
   double clog_certain_ratio = 3.0;    ///< D / d below which a stop always leaves an arch.
   double jam_rate = 2.0;              ///< Ours: arches forming per second of flow at D/d = clog_certain_ratio [1/s].
-  double arch_break_acceleration = 2.5; ///< Ours: effective shaking acceleration [m/s^2] that breaks an arch with probability 1/2 per second.
+  double arch_break_acceleration = 1.25; ///< Ours: effective shaking acceleration [m/s^2] that breaks an arch with probability 1/2 per second.
   double arch_break_exponent = 3.0;   ///< Ours: the break rate grows as (a_eff / arch_break_acceleration)^exponent.
   double shake_selectivity = 0.46;    ///< Ours: angular width [rad] of the shaking efficiency exp(-(alpha / w)^2) for a round hole (times sqrt(aspect) for slots).
   double shake_shear_ratio = 0.8;     ///< Ours: kappa of the best shaking angle atan(kappa (1 - D / D_body) / sqrt(aspect)).
   double tilt_break_per_rad = 2.0;    ///< Ours: arches broken per radian of increasing tilt (a spontaneous collapse) [1/rad].
   double small_opening_trickle = 0.5; ///< Ours: flow fraction of the grain-scale regime (D - k d <= d) relative to Beverloo at D - k d = d.
   double cohesion_head = 0.002;       ///< Ours: head [m] a cohesive solid stands above the lip per cohesion class before a clump breaks off.
+  double repose_drop = 0.07;          ///< Ours: the dynamic angle of repose lies this far below the static one, atan(friction) [rad] (a few degrees for dry grains).
+  double avalanche_time = 0.25;       ///< Ours: what a dropping granular surface brings above the lip runs out with this time constant [s] (an avalanche crossing a few centimetres of surface at a few tenths of a metre per second), at most at Beverloo's rate.
+  double fluidizing_onset = 4.9;      ///< Ours: container accelerations below this [m/s^2] (0.5 g: the jerks of starting and stopping a tilt) leave a granular surface at its angle.
+  double fluidizing_acceleration = 9.81; ///< Ours: shaking or tapping at |a| >= this [m/s^2] (1 g: vibrated beds fluidize) flattens a granular surface; in between its angle scales down linearly.
   double viscous_reference = 0.001;   ///< Ours: viscosity [Pa s] at which liquids follow the weir law unslowed.
   double viscous_exponent = 0.25;     ///< Ours: liquids flow at (viscous_reference / viscosity)^exponent of the weir law when more viscous.
   double amount_noise = 0.0005;       ///< Ours: std of the observed poured amount [kg].
@@ -79,8 +87,20 @@ public:
   bool jammed() const;
   /// Where the stream leaves the container, container frame (the lowest mouth point) [m].
   Vec3 lipPoint() const;
-  /// Speed of the stream leaving the lip [m/s]: sqrt(2 g max(head, 1 mm)) while flowing, else 0.
+  /// Speed of the stream leaving the lip [m/s] while flowing, else 0: sqrt(2 g max(head, 1 mm))
+  /// (Torricelli), for solids at most Beverloo's mean discharge speed (4 C / pi) sqrt(g D_eff).
   double exitSpeed() const;
+  /// Beverloo's mean discharge speed of a solid through this opening [m/s]: W / (rho_b pi D_eff^2 / 4)
+  /// = (4 C / pi) sqrt(g D_eff), D_eff = max(D - k d, d); infinite for liquids (no cap).
+  double dischargeSpeed() const;
+  /// The static angle of repose atan(friction) of a granular or powder material [rad]; 0 for liquids.
+  double staticRepose() const;
+  /// The dynamic angle of repose, max(0, static - repose_drop) [rad]; 0 for liquids.
+  double dynamicRepose() const;
+  /// The free surface's inclination to the horizontal at the last step [rad], about the tipping
+  /// axis, in the sense that holds material back from the lip: min(static or, while flowing,
+  /// dynamic angle, flattened by vibration; the tilt from vertical); 0 for liquids.
+  double surfaceAngle() const;
   /// The best shaking direction of this container, as the angle phi of seed 001 §5.2.2's
   /// [sin phi, 0, -cos phi] in the source frame [rad] (x the downhill side): atan(shake_shear_ratio
   /// (1 - D / D_body) / sqrt(mouth aspect ratio)); see docs/flow_model.md.
@@ -118,9 +138,18 @@ private:
   double mass_ = 0.0, last_outflow_ = 0.0, total_outflow_ = 0.0, exit_speed_ = 0.0;
   bool jammed_ = false, flowing_ = false;
   bool releasing_ = false;  // a cohesive clump is breaking off
+  double avalanche_ = 0.0;     // material above the lip an avalanche released, still to leave [kg]
+  double excess_left_ = 0.0;   // material above the lip after the last step [kg]
   Eigen::Matrix3d rotation_ = Eigen::Matrix3d::Identity();
   Vec3 lip_ = Vec3::Zero();
   double tilt_ = 0.0;       // angle of the container axis from the vertical at the last step [rad]
+  // The granular surface: its inclination about the tipping axis (container frame) and the rotation
+  // at which a horizontal surface would lie where it lies (rotation_ turned back by surface_angle_);
+  // the volume queries (level, lip, head, centre of mass) use surface_rotation_.
+  double surface_angle_ = 0.0;
+  Vec3 tip_axis_ = Vec3::UnitY();
+  Eigen::Matrix3d surface_rotation_ = Eigen::Matrix3d::Identity();
+  double static_repose_ = 0.0, dynamic_repose_ = 0.0;
   // Constants of the container and material.
   double ratio_ = 0.0;      // D / d (infinite for liquids)
   double best_angle_ = 0.0, selectivity_ = 1.0;
