@@ -109,8 +109,10 @@ void progress(long done, long total, long successes) {
   std::fflush(stderr);
 }
 
-/// The trace's rows for the procedure's own states (not flow control's inner states).
-void addTrace(std::map<std::string, StateRow>& rows, std::vector<std::string>& order, const Trace& trace) {
+/// The trace's rows for the procedure's own states (not flow control's inner states); a flow
+/// control that ended without the target counts as a failure of its state, as a failed motion does.
+void addTrace(std::map<std::string, StateRow>& rows, std::vector<std::string>& order, const PouringResult& result) {
+  const Trace& trace = result.trace;
   for (const TraceEntry& e : trace.entries()) {
     std::string key;
     if (e.machine == "pouring") key = e.state;
@@ -120,7 +122,7 @@ void addTrace(std::map<std::string, StateRow>& rows, std::vector<std::string>& o
     if (!rows.count(key)) order.push_back(key);
     StateRow& row = rows[key];
     ++row.executions;
-    row.failures += e.failed;
+    row.failures += e.failed || (key == "flow_ctrl" && result.failure == PouringFailure::FlowControl);
     row.seconds += e.duration();
     row.plan_ms += e.plan_ms;
   }
@@ -252,7 +254,7 @@ int runSuccessBench(const std::vector<std::string>& arguments, std::ostream& out
         }
         if (verbose && (only >= 0 || (!o.success && sc.feasible))) std::cerr << result.trace.toJson() << '\n';
         if (e == 0) {
-          addTrace(rows, row_order, result.trace);
+          addTrace(rows, row_order, result);
           ++total.executions;
           total.failures += !o.success;
           total.seconds += result.duration;
