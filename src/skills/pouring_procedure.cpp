@@ -10,8 +10,6 @@
 #include "decant/skills/onset_controller.hpp"
 
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <functional>
 #include <utility>
