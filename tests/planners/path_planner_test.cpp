@@ -518,5 +518,41 @@ TEST(PathPlanner, PlansWithAHeldSource) {
   expectValidPath(context, plan, target, 0.09);
 }
 
+TEST(PathPlanner, AHeldSourceStaysWithinItsTiltBound) {
+  // Carried material must not pour on the way: with max_source_tilt no state of the path tilts
+  // the held source more; a target beyond the bound is no path at all, for both methods.
+  LoadedScene setup = load("iiwa14_default");
+  PlannerContext probe(setup.model);
+  probe.setSituation(setup.situation);
+  const Pose tool = probe.toolPose(setup.situation.joints);
+  Pose in_tool = Pose::Identity();
+  in_tool.translation() = Vec3(0, 0, 0.12);
+  in_tool.linear() = tool.linear().transpose();  // upright in the world at the start
+  setup.situation.source_in_tool = in_tool;
+  setup.situation.gripper_opening = 0.09;
+  PlannerContext context(setup.model);
+  context.setSituation(setup.situation);
+  EXPECT_NEAR(context.sourceTilt(tool), 0.0, 1e-9);
+  // The target tilts the source by 0.3 rad.
+  Pose target = shifted(context, Vec3(0, 0.2, 0.1));
+  target.linear() = Eigen::AngleAxisd(0.3, Vec3::UnitX()).toRotationMatrix() * target.linear();
+  EXPECT_NEAR(context.sourceTilt(target), 0.3, 1e-9);
+  for (PathMethod method : {PathMethod::Hermite, PathMethod::Ompl}) {
+    PathRequest request = hermiteRequest(target);
+    request.method = method;
+    request.gripper_opening = 0.09;
+    request.max_source_tilt = 0.35;
+    const PathPlan plan = planPath(context, request);
+    ASSERT_TRUE(plan.report.ok()) << toString(method) << ": " << plan.report.message;
+    for (const Eigen::VectorXd& q : plan.trajectory.positions)
+      EXPECT_LE(context.sourceTilt(context.toolPose(q)), 0.35 + 1e-6) << toString(method);
+    request.max_source_tilt = 0.2;  // the target itself is beyond it
+    EXPECT_FALSE(planPath(context, request).report.ok()) << toString(method);
+  }
+  // Nothing held: no tilt to bound.
+  context.setSituation(load("iiwa14_default").situation);
+  EXPECT_DOUBLE_EQ(context.sourceTilt(tool), 0.0);
+}
+
 }  // namespace
 }  // namespace decant
