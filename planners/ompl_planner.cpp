@@ -470,11 +470,18 @@ JointPathResult planJointPath(PlannerContext& context, const JointPathRequest& r
   };
 
   // The two ends, named the way MoveIt reports them (START_STATE_IN_COLLISION, GOAL_IN_COLLISION).
+  // A state the tilt bound refuses is not a collision: say which it is.
+  const auto tilted = [&](const Eigen::VectorXd& q) {
+    return request.max_source_tilt && context.sourceTilt(context.toolPose(q)) > *request.max_source_tilt;
+  };
+  if (tilted(request.start))
+    return finish(PlannerStatus::InvalidRequest, "the start tilts the held source beyond max_source_tilt");
   if (!checker.stateValid(request.start))
     return finish(PlannerStatus::StartInCollision,
                   "start state in collision (" + collidingPair(context, request.start, opening) + ")");
   if (const std::string joint = jointOutsideLimits(model, request.goal); !joint.empty())
     return finish(PlannerStatus::Infeasible, "goal outside joint limits (" + joint + ")");
+  if (tilted(request.goal)) return finish(PlannerStatus::Infeasible, "the goal tilts the held source beyond max_source_tilt");
   if (!checker.stateValid(request.goal))
     return finish(PlannerStatus::Infeasible,
                   "goal in collision (" + collidingPair(context, request.goal, opening) + ")");

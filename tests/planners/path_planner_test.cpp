@@ -547,7 +547,10 @@ TEST(PathPlanner, AHeldSourceStaysWithinItsTiltBound) {
     for (const Eigen::VectorXd& q : plan.trajectory.positions)
       EXPECT_LE(context.sourceTilt(context.toolPose(q)), 0.35 + 1e-6) << toString(method);
     request.max_source_tilt = 0.2;  // the target itself is beyond it
-    EXPECT_FALSE(planPath(context, request).report.ok()) << toString(method);
+    const PathPlan refused = planPath(context, request);
+    EXPECT_FALSE(refused.report.ok()) << toString(method);
+    if (method == PathMethod::Ompl)
+      EXPECT_NE(refused.report.message.find("max_source_tilt"), std::string::npos) << refused.report.message;
   }
   // Nothing held: no tilt to bound.
   context.setSituation(load("iiwa14_default").situation);
