@@ -549,8 +549,9 @@ TEST(PathPlanner, AHeldSourceStaysWithinItsTiltBound) {
     request.max_source_tilt = 0.2;  // the target itself is beyond it
     const PathPlan refused = planPath(context, request);
     EXPECT_FALSE(refused.report.ok()) << toString(method);
-    if (method == PathMethod::Ompl)
+    if (method == PathMethod::Ompl) {
       EXPECT_NE(refused.report.message.find("max_source_tilt"), std::string::npos) << refused.report.message;
+    }
   }
   // Nothing held: no tilt to bound.
   context.setSituation(load("iiwa14_default").situation);
