@@ -9,10 +9,6 @@
 namespace decant {
 namespace {
 
-void requireFinite(double value, const std::string& argument) {
-  require(std::isfinite(value), argument.c_str(), "is not finite");
-}
-
 void requireShapes(const SceneObject& object, const std::string& argument) {
   requireValidPose(object.pose, (argument + ".pose").c_str());
   require(!object.shapes.empty(), argument.c_str(), "has no shapes");

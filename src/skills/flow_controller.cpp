@@ -14,14 +14,6 @@ namespace decant {
 
 namespace {
 
-void requirePositive(double value, const char* argument) {
-  require(std::isfinite(value) && value > 0.0, argument, "must be finite and positive");
-}
-
-void requireNonNegative(double value, const char* argument) {
-  require(std::isfinite(value) && value >= 0.0, argument, "must be finite and non-negative");
-}
-
 /// Initial mean score of a skill in a fresh selector (REFERENCE §2; tapping ours).
 double initialMean(const std::string& skill, const FlowControlParameters& p) {
   if (skill == "tipping") return 1.0;

@@ -12,10 +12,6 @@ namespace {
 /// A detector decides only once its window is covered to this fraction (fewer readings are noisier).
 constexpr double kWindowCoverage = 0.9;
 
-void requirePositive(double value, const char* argument) {
-  require(std::isfinite(value) && value > 0.0, argument, "must be finite and positive");
-}
-
 }  // namespace
 
 FlowMonitor::FlowMonitor(RobotInterface& robot, double capacity_mass, FlowMonitorParameters parameters)

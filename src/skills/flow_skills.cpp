@@ -10,16 +10,6 @@ namespace decant {
 
 namespace {
 
-void requireFinite(double value, const char* argument) { require(std::isfinite(value), argument, "must be finite"); }
-
-void requirePositive(double value, const char* argument) {
-  require(std::isfinite(value) && value > 0.0, argument, "must be finite and positive");
-}
-
-void requireNonNegative(double value, const char* argument) {
-  require(std::isfinite(value) && value >= 0.0, argument, "must be finite and non-negative");
-}
-
 void requireParameters(const FlowSkillParameters& p) {
   requirePositive(p.control_step, "parameters.control_step");
   requirePositive(p.max_tilt_velocity, "parameters.max_tilt_velocity");
@@ -512,11 +502,30 @@ std::shared_ptr<StateMachine> makeTipping(std::shared_ptr<FlowSkillContext> cont
   return machine;
 }
 
+namespace {
+
+/// The "shake" state shaking A and B share: `start` on entry, strokes at a held tilt, the Common
+/// condition, and jam detection (noflowin(jam_detection) since entry) going to `done`.
+void addShakeState(StateMachine& machine, const Build& b, const Context& c, const std::string& done,
+                   std::function<void()> start) {
+  const double jam = c->parameters().jam_detection;
+  StateBuilder& shake = machine.state("shake").entry(std::move(start));
+  b.common(shake);
+  const Build bb = b;
+  shake.when([c, bb, jam] { return c->monitor().noflowin(jam, bb.entered()); }, done, [c] { c->stopShaking(); })
+      .otherwise("", [c] {
+        c->stepShaking();
+        c->setTilt(0.0);
+      });
+}
+
+}  // namespace
+
 std::shared_ptr<StateMachine> makeShakingA(std::shared_ptr<FlowSkillContext> context, SkillMode mode) {
   auto machine = std::make_shared<StateMachine>("shaking_a");
   const Build b = builder(machine, context, mode);
   const Context c = context;
-  const double vmax = c->parameters().max_tilt_velocity, jam = c->parameters().jam_detection;
+  const double vmax = c->parameters().max_tilt_velocity;
   const std::string done = b.done();
 
   // To Max: upside down (or as far as the arm tilts); flow is ignored but for the Common stop.
@@ -526,14 +535,7 @@ std::shared_ptr<StateMachine> makeShakingA(std::shared_ptr<FlowSkillContext> con
       .otherwise("", [c, vmax] { c->tiltToward(c->tiltLimit(), vmax); });
 
   // Shake: shakeA() in bouts of the shaking timer; no flow for 2 s (jam detection) ends it.
-  StateBuilder& shake = machine->state("shake").entry([c] { c->startShakingA(); });
-  b.common(shake);
-  const Build bb = b;
-  shake.when([c, bb, jam] { return c->monitor().noflowin(jam, bb.entered()); }, done, [c] { c->stopShaking(); })
-      .otherwise("", [c] {
-        c->stepShaking();
-        c->setTilt(0.0);
-      });
+  addShakeState(*machine, b, c, done, [c] { c->startShakingA(); });
 
   b.stop();
   return machine;
@@ -543,7 +545,6 @@ std::shared_ptr<StateMachine> makeShakingB(std::shared_ptr<FlowSkillContext> con
   auto machine = std::make_shared<StateMachine>("shaking_b");
   const Build b = builder(machine, context, mode);
   const Context c = context;
-  const double jam = c->parameters().jam_detection;
   const std::string done = b.done();
 
   // Find Flow: tilt until flow is observed (or, without flow, up to shakeTilt(): past the
@@ -560,14 +561,7 @@ std::shared_ptr<StateMachine> makeShakingB(std::shared_ptr<FlowSkillContext> con
       .otherwise("", [c] { c->tiltToward(c->shakeTilt(), c->findFlowVelocity()); });
 
   // Shake: shakeB(phi) in bouts (phi drawn before and scored after each); jam detection ends it.
-  StateBuilder& shake = machine->state("shake").entry([c] { c->startShakingB(); });
-  b.common(shake);
-  const Build bb = b;
-  shake.when([c, bb, jam] { return c->monitor().noflowin(jam, bb.entered()); }, done, [c] { c->stopShaking(); })
-      .otherwise("", [c] {
-        c->stepShaking();
-        c->setTilt(0.0);
-      });
+  addShakeState(*machine, b, c, done, [c] { c->startShakingB(); });
 
   b.stop();
   return machine;

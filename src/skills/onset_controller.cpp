@@ -10,14 +10,6 @@ namespace decant {
 
 namespace {
 
-void requireNonNegative(double value, const char* argument) {
-  require(std::isfinite(value) && value >= 0.0, argument, "must be finite and non-negative");
-}
-
-void requirePositive(double value, const char* argument) {
-  require(std::isfinite(value) && value > 0.0, argument, "must be finite and positive");
-}
-
 /// Coarse tilt samples of the onset scan before its bisection (as InnerVolume::onsetTilt).
 constexpr int kOnsetScan = 64;
 

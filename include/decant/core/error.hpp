@@ -2,6 +2,7 @@
 // Errors for misuse. Expected outcomes (infeasible, timed out, unreachable) are statuses in
 // result structs; exceptions are for programming errors and bad input files.
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -29,6 +30,19 @@ private:
 /// Throws InvalidArgument(argument, reason) unless condition holds.
 inline void require(bool condition, const char* argument, const std::string& reason) {
   if (!condition) throw InvalidArgument(argument, reason);
+}
+
+/// Throws InvalidArgument(argument, "must be finite") for NaN or an infinity.
+inline void requireFinite(double value, const char* argument) {
+  require(std::isfinite(value), argument, "must be finite");
+}
+/// Throws InvalidArgument(argument, ...) unless value is finite and > 0.
+inline void requirePositive(double value, const char* argument) {
+  require(std::isfinite(value) && value > 0.0, argument, "must be finite and positive");
+}
+/// Throws InvalidArgument(argument, ...) unless value is finite and >= 0.
+inline void requireNonNegative(double value, const char* argument) {
+  require(std::isfinite(value) && value >= 0.0, argument, "must be finite and non-negative");
 }
 
 }  // namespace decant
