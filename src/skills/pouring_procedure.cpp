@@ -141,6 +141,7 @@ struct PouringProcedure::Impl {
                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                      std::chrono::duration<double>(parameters.plan_time_limit));
     r.use_store = request.store != nullptr;
+    r.cancel = request.cancel;
     return r;
   }
 
@@ -769,7 +770,9 @@ PouringResult PouringProcedure::run() {
   Impl& s = *impl_;
   s.result = PouringResult{};
   const double start = s.robot.time();
+  s.result.trace.setListener(s.request.on_state);
   const MachineStatus status = s.top->run(s.clock, s.result.trace, s.parameters.flow.control_step);
+  s.result.trace.setListener({});
   s.result.duration = s.robot.time() - start;
   s.result.poured = s.robot.pouredAmount();
   if (s.flow) s.result.flow = s.flow->result();

@@ -73,6 +73,7 @@ void Trace::close(std::size_t index, double time, const std::string& outcome, bo
   entry.exit_time = time;
   if (!outcome.empty()) entry.outcome = outcome;
   entry.failed = failed;
+  if (listener_) listener_(entry);
 }
 
 void Trace::addPlanning(std::size_t index, double plan_ms, long evaluations) {

@@ -29,7 +29,9 @@
 #include "decant/skills/state_machine.hpp"
 #include "decant/skills/trace.hpp"
 
+#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -98,6 +100,8 @@ struct PouringRequest {
   SkillSelector* selector = nullptr;            ///< Skill-selection state for this (container, material); null: fresh.
   OnlineParameterLearner* phi_learner = nullptr;///< Shaking-B axis learner; null: phi fixed at pi/4.
   std::uint64_t seed = 0;           ///< Seeds every planner query (each query gets its own child seed).
+  const std::atomic<bool>* cancel = nullptr; ///< Raised by another thread: planner queries stop at their next evaluation.
+  std::function<void(const TraceEntry&)> on_state; ///< Called with each state visit as it ends (progress); may be empty.
 };
 
 /// Broad class of a procedure's failure (the success benchmark's columns).

@@ -3,6 +3,7 @@
 // the state, enter and exit times on the robot's clock, the outcome and the planner statistics.
 // Benchmarks aggregate it into per-state tables; tests assert on it.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -56,9 +57,12 @@ public:
   std::string toJson() const;
   /// Removes every entry.
   void clear() { entries_.clear(); }
+  /// Calls `listener` with each entry as it is closed (progress streaming); empty: none.
+  void setListener(std::function<void(const TraceEntry&)> listener) { listener_ = std::move(listener); }
 
 private:
   std::vector<TraceEntry> entries_;
+  std::function<void(const TraceEntry&)> listener_;
 };
 
 }  // namespace decant
