@@ -16,6 +16,8 @@ void appendJsonString(std::string& out, std::string_view value);
 /// Appends a finite double in its shortest exact form to out.
 void appendJsonNumber(std::string& out, double value);
 
+struct JsonField;
+
 /// A parsed JSON value.
 struct JsonValue {
   /// Which of the JSON types this is.
@@ -25,10 +27,19 @@ struct JsonValue {
   double number = 0.0;                                   ///< For Number.
   std::string text;                                      ///< For String.
   std::vector<JsonValue> items;                          ///< For Array.
-  std::vector<std::pair<std::string, JsonValue>> fields; ///< For Object, in document order.
+  std::vector<JsonField> fields;                         ///< For Object, in document order.
 
   /// The field named key of an object, or nullptr (the parser refuses repeated names).
   const JsonValue* find(std::string_view key) const;
+};
+
+/// One member of a JSON object. A named struct rather than std::pair<std::string, JsonValue>:
+/// the pair of a still-incomplete JsonValue is refused by clang with libstdc++ 12.
+struct JsonField {
+  /// A member called `name` holding `value`.
+  JsonField(std::string name, JsonValue value) : first(std::move(name)), second(std::move(value)) {}
+  std::string first;  ///< The member's name.
+  JsonValue second;   ///< Its value.
 };
 
 /// Name of a kind for messages ("a string", "an array", ...).
