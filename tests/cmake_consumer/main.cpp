@@ -3,6 +3,7 @@
 #include <decant/collision/collision_world.hpp>
 #include <decant/kinematics/inverse_kinematics.hpp>
 #include <decant/model/model_library.hpp>
+#include <decant/service/planning_engine.hpp>
 #include <decant/validation/validation_world.hpp>
 
 #include <iostream>
@@ -28,7 +29,13 @@ int main() {
   const bool fcl = planning.inCollision(q);
   const bool bullet = validation.inCollision(q);
 
+  // The service layer and its generated messages, from the installed headers and libraries.
+  decant::PlanningEngine engine(std::make_shared<const decant::ModelCatalog>(CONSUMER_MODEL_DIR), nullptr, {}, 1);
+  decant::v1::HealthResponse health;
+  const bool serving = engine.health(decant::v1::HealthRequest{}, &health).ok();
+
   std::cout << "consumer: " << model->dof() << " dof, tool at " << decant::toString(tip) << ", ik "
-            << decant::toString(ik.status) << ", fcl " << fcl << ", bullet " << bullet << '\n';
-  return ik.ok() && !fcl && !bullet ? 0 : 1;
+            << decant::toString(ik.status) << ", fcl " << fcl << ", bullet " << bullet
+            << ", service " << (serving ? "healthy" : "unhealthy") << '\n';
+  return ik.ok() && !fcl && !bullet && serving ? 0 : 1;
 }

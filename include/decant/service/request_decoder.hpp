@@ -1,0 +1,143 @@
+#pragma once
+// Decoding and validation of service requests (issue 7 §1): every protobuf request becomes the
+// planner's own request struct, or InvalidArgument naming the field's path ("situation.obstacles[2]
+// .shapes[0].box.size.x") and the reason. Nothing here plans, reads a file or touches the store,
+// so it is the whole attack surface the fuzz target exercises (benchmarks/fuzz).
+
+#include "decant/learners/planning_problem.hpp"
+#include "decant/model/material_model.hpp"
+#include "decant/model/scene_model.hpp"
+#include "decant/planners/grasp_planner.hpp"
+#include "decant/planners/outcome.hpp"
+#include "decant/planners/path_planner.hpp"
+#include "decant/planners/pour_planner.hpp"
+#include "decant/planners/regrasp_planner.hpp"
+#include "decant/planners/situation.hpp"
+#include "decant/planners/spreading_planner.hpp"
+#include "decant/service/model_catalog.hpp"
+#include "decant/service/service_config.hpp"
+#include "decant/v1/planning.pb.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace decant {
+
+/// A decoded situation with the robot it is for.
+struct DecodedSituation {
+  std::shared_ptr<const KinematicModel> model; ///< The robot's kinematic model (shared, read-only).
+  Situation situation;                         ///< Valid for the model (requireValidSituation passed).
+  const SceneModel* scene = nullptr;           ///< The base scene when the request named one.
+};
+
+/// Options common to the optimizing planners.
+struct QueryOptions {
+  std::uint64_t seed = 0;                ///< PlanOptions.seed.
+  bool use_store = true;                 ///< PlanOptions.use_store (default true).
+  bool polish = false;                   ///< PlanOptions.polish.
+  std::optional<long> max_evaluations;   ///< Budget.max_evaluations when set.
+  std::optional<double> deadline_seconds;///< Budget.deadline_seconds when set [s].
+};
+
+/// PlanGrasp, decoded.
+struct GraspQuery {
+  DecodedSituation situation;
+  GraspParameters parameters;            ///< Defaults with the named overrides applied.
+  QueryOptions options;
+};
+
+/// PlanPourLocation, decoded.
+struct PourQuery {
+  DecodedSituation situation;            ///< The source is held.
+  PourParameters parameters;
+  QueryOptions options;
+};
+
+/// PlanPath, decoded.
+struct PathQuery {
+  DecodedSituation situation;
+  PathRequest request;                   ///< Target, method, parameters; stack and store left for the engine.
+  QueryOptions options;
+};
+
+/// PlanRegrasp, decoded.
+struct RegraspQuery {
+  DecodedSituation situation;            ///< The source is held.
+  RegraspParameters parameters;
+  QueryOptions options;
+};
+
+/// PlanSpreading, decoded.
+struct SpreadingQuery {
+  std::optional<DecodedSituation> situation; ///< Set when the request gave no polygon.
+  std::vector<Eigen::Vector2d> polygon;      ///< Set when the request gave one (simple, non-degenerate).
+  SpreadingParameters parameters;
+};
+
+/// ReportOutcome, decoded.
+struct OutcomeQuery {
+  std::string planner;                   ///< "grasp", "pour", "regrasp" or "path".
+  DecodedSituation situation;
+  Eigen::VectorXd parameters;            ///< Sized for the planner.
+  double score = 0.0;
+  bool success = false;
+  ExecutionStage stage = ExecutionStage::Operator; ///< Failures only; the rules blame `planner`.
+  std::string reason;
+  std::optional<PathQuery> path;         ///< planner "path": the path query.
+};
+
+/// SimulatePour, decoded.
+struct PourSimulationQuery {
+  DecodedSituation situation;            ///< Nothing held.
+  MaterialModel material;
+  double fill_mass = 0.0;                ///< [kg] > 0.
+  double target_amount = 0.0;            ///< [kg], 0 < target <= fill.
+  bool known_fill = false;
+  bool spreading = false;
+  double max_flow_duration = 60.0;       ///< [s].
+  std::uint64_t seed = 0;
+  bool use_store = true;
+  double max_robot_seconds = 600.0;      ///< [s].
+};
+
+/// Turns requests into planner queries against a catalog, within limits.
+class RequestDecoder {
+public:
+  /// A decoder over `catalog` (which must outlive it) enforcing `limits`.
+  RequestDecoder(const ModelCatalog& catalog, ServiceLimits limits);
+
+  /// Decodes a situation; `path` prefixes field names in errors ("situation").
+  DecodedSituation situation(const v1::Situation& message, const std::string& path) const;
+  /// Decodes PlanGrasp; throws InvalidArgument(field path, reason).
+  GraspQuery grasp(const v1::PlanGraspRequest& request) const;
+  /// Decodes PlanPourLocation.
+  PourQuery pour(const v1::PlanPourLocationRequest& request) const;
+  /// Decodes PlanPath; `path` prefixes field names ("" for the request itself, "path" inside ReportOutcome).
+  PathQuery path(const v1::PlanPathRequest& request, const std::string& path = {}) const;
+  /// Decodes PlanRegrasp.
+  RegraspQuery regrasp(const v1::PlanRegraspRequest& request) const;
+  /// Decodes PlanSpreading.
+  SpreadingQuery spreading(const v1::PlanSpreadingRequest& request) const;
+  /// Decodes ReportOutcome.
+  OutcomeQuery outcome(const v1::ReportOutcomeRequest& request) const;
+  /// Decodes SimulatePour.
+  PourSimulationQuery simulation(const v1::SimulatePourRequest& request) const;
+
+  /// The limits in force.
+  const ServiceLimits& limits() const { return limits_; }
+
+private:
+  const ModelCatalog& catalog_;
+  ServiceLimits limits_;
+};
+
+/// Decodes a pose (unset: identity); throws InvalidArgument naming `path` for non-finite values,
+/// a position beyond max_coordinate, or a quaternion whose norm is not 1 within 1e-6.
+Pose decodePose(const v1::Pose& message, const std::string& path, double max_coordinate);
+
+}  // namespace decant

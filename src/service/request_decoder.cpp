@@ -1,0 +1,995 @@
+#include "decant/service/request_decoder.hpp"
+
+#include "decant/core/error.hpp"
+#include "decant/model/model_error.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <utility>
+
+// Every check runs before the data it guards is iterated or copied: repeated fields are measured
+// against the limits first, strings before they are looked up, so a fuzzed request costs at most
+// what its (gRPC-bounded) byte size allows. Field paths use the proto field names.
+
+namespace decant {
+namespace {
+
+constexpr double kPi = 3.141592653589793;
+/// Tolerance of a quaternion's norm (planning.proto, Quaternion).
+constexpr double kQuaternionTolerance = 1e-6;
+/// Slack of joint limits and the gripper range for values that went through a float round trip.
+constexpr double kLimitSlack = 1e-9;
+/// Names the planners give their own bodies; an obstacle may not take them.
+const char* const kReservedNames[] = {"table", "source", "receiver", "source_put", "receiver_true"};
+/// Largest nesting of an inline YAML document (yaml-cpp parses recursively).
+constexpr int kMaxYamlNesting = 64;
+/// Spreading over a polygon: at most this many coverage cells and template cycles across its
+/// bounding box, so that a huge polygon with a fine grid cannot exhaust memory.
+constexpr double kMaxCoverageCells = 4e7;
+constexpr double kMaxCycles = 1e5;
+/// Spreading: at most this many pattern points (cycles times samples_per_cycle; 16 MB).
+constexpr double kMaxPatternPoints = 1e6;
+/// Spreading: at most this many elementary steps of the planner (polygon-edge tests of the amplitude
+/// bisection, grid cells visited by the coverage estimate; planners/spreading_planner.cpp): 1e9 of
+/// the bisection's took 2 s on one core of the development machine, and the estimate of the
+/// coverage's is pessimistic. The planner has no deadline to stop it, so the bound is checked up front.
+constexpr double kMaxSpreadingSteps = 1e9;
+/// |value| of a continuous joint at most [rad] (about 16 turns either way): beyond it a value is
+/// no joint reading, and interpolating from it would cost the planners without bound.
+constexpr double kMaxContinuousJoint = 100.0;
+/// SimulatePour defaults and bounds (planning.proto, SimulatePourRequest).
+constexpr double kDefaultFlowDuration = 60.0;
+constexpr double kMaxFlowDuration = 3600.0;
+constexpr double kDefaultRobotSeconds = 600.0;
+
+std::string join(const std::string& prefix, const std::string& field) {
+  return prefix.empty() ? field : prefix + "." + field;
+}
+
+std::string indexed(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+std::string number(double value) {
+  std::ostringstream out;
+  out.precision(10);
+  out << value;
+  return out.str();
+}
+
+/// Every refusal: client text in the field or the reason is made printable (printableText).
+[[noreturn]] void fail(const std::string& field, const std::string& reason) {
+  throw InvalidArgument(printableText(field), printableText(reason));
+}
+
+void check(bool condition, const std::string& field, const std::string& reason) {
+  if (!condition) fail(field, reason);
+}
+
+void finite(double value, const std::string& field) { check(std::isfinite(value), field, "must be finite"); }
+
+/// The reason of an InvalidArgument without the "argument 'X': " prefix.
+std::string reasonOf(const InvalidArgument& error) {
+  const std::string message = error.what();
+  const std::string prefix = "argument '" + error.argument() + "': ";
+  return message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message;
+}
+
+void checkText(const std::string& text, const std::string& field, std::size_t max_bytes) {
+  check(text.size() <= max_bytes, field,
+        "is " + std::to_string(text.size()) + " bytes long; at most " + std::to_string(max_bytes) + " allowed");
+}
+
+void checkCount(int count, std::size_t limit, const std::string& field, const char* what) {
+  check(count >= 0 && static_cast<std::size_t>(count) <= limit, field,
+        "has " + std::to_string(count) + " " + what + "; at most " + std::to_string(limit) + " allowed");
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+/// A value within an interval, each end open or closed.
+struct Range {
+  double lo, hi;
+  bool lo_open = false, hi_open = false;
+
+  bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi); }
+  std::string text() const {
+    return std::string(lo_open ? "(" : "[") + number(lo) + ", " + number(hi) + (hi_open ? ")" : "]");
+  }
+};
+
+Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+Range leftOpen(double lo, double hi) { return {lo, hi, true, false}; }
+Range open(double lo, double hi) { return {lo, hi, true, true}; }
+
+void inRange(double value, const Range& range, const std::string& field) {
+  finite(value, field);
+  check(range.contains(value), field, "must be within " + range.text() + ", got " + number(value));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Geometry.
+
+Vec3 decodePosition(const v1::Vector3& message, const std::string& field, double max_coordinate) {
+  const Vec3 p(message.x(), message.y(), message.z());
+  check(p.allFinite(), field, "must be finite");
+  check(p.cwiseAbs().maxCoeff() <= max_coordinate, field,
+        "is beyond the limit of " + number(max_coordinate) + " m from the origin in a coordinate");
+  return p;
+}
+
+double positiveSize(double value, const std::string& field, double max_size) {
+  finite(value, field);
+  check(value > 0.0, field, "must be positive, got " + number(value));
+  check(value <= max_size, field, "must be at most " + number(max_size) + " m, got " + number(value));
+  return value;
+}
+
+Shape decodeShape(const v1::Shape& message, const std::string& path, double max_size) {
+  switch (message.geometry_case()) {
+    case v1::Shape::kBox: {
+      const std::string field = path + ".box.size";
+      check(message.box().has_size(), field, "is required (full extents, each > 0)");
+      const auto& s = message.box().size();
+      return Shape::box(positiveSize(s.x(), field, max_size), positiveSize(s.y(), field, max_size),
+                        positiveSize(s.z(), field, max_size));
+    }
+    case v1::Shape::kSphere:
+      return Shape::sphere(positiveSize(message.sphere().radius(), path + ".sphere.radius", max_size));
+    case v1::Shape::kCylinder:
+      return Shape::cylinder(positiveSize(message.cylinder().radius(), path + ".cylinder.radius", max_size),
+                             positiveSize(message.cylinder().length(), path + ".cylinder.length", max_size));
+    case v1::Shape::kCapsule:
+      return Shape::capsule(positiveSize(message.capsule().radius(), path + ".capsule.radius", max_size),
+                            positiveSize(message.capsule().length(), path + ".capsule.length", max_size));
+    case v1::Shape::GEOMETRY_NOT_SET: break;
+  }
+  fail(path, "has no geometry (box, sphere, cylinder or capsule)");
+}
+
+/// Nesting depth estimate of YAML text: open flow brackets plus block indicators on one line.
+int yamlNesting(const std::string& text) {
+  int flow = 0, deepest = 0, line_indicators = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      line_indicators = 0;
+      continue;
+    }
+    if (c == '[' || c == '{') ++flow;
+    if ((c == ']' || c == '}') && flow > 0) --flow;
+    if ((c == '-' || c == '?' || c == ':') && (i + 1 == text.size() || text[i + 1] == ' ')) ++line_indicators;
+    deepest = std::max(deepest, flow + line_indicators);
+  }
+  return deepest;
+}
+
+}  // namespace
+
+Pose decodePose(const v1::Pose& message, const std::string& path, double max_coordinate) {
+  const Vec3 position = decodePosition(message.position(), path + ".position", max_coordinate);
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  if (message.has_orientation()) {
+    const std::string field = path + ".orientation";
+    const auto& o = message.orientation();
+    q = Eigen::Quaterniond(o.w(), o.x(), o.y(), o.z());
+    check(q.coeffs().allFinite(), field, "must be finite");
+    const double norm = q.norm();
+    check(norm > 0.0, field, "is all zero; a rotation needs a unit quaternion (identity: w = 1)");
+    check(std::abs(norm - 1.0) <= kQuaternionTolerance, field,
+          "must be a unit quaternion (norm 1 within 1e-6), norm is " + number(norm));
+    q.normalize();
+  }
+  return makePose(position, q);
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Named parameters (OMPL-style: a name, a range, the member it sets).
+
+/// One named planner parameter of a query struct T.
+template <typename T>
+struct NamedParameter {
+  std::string name;
+  Range range;
+  bool integral = false;
+  std::function<void(T&, double)> set;
+};
+
+template <typename T, typename Owner, typename M>
+NamedParameter<T> entry(std::string name, Range range, Owner T::*owner, M Owner::*member) {
+  NamedParameter<T> p;
+  p.name = std::move(name);
+  p.range = range;
+  p.integral = !std::is_floating_point_v<M>;
+  p.set = [owner, member](T& target, double value) {
+    if constexpr (std::is_same_v<M, bool>) (target.*owner).*member = value != 0.0;
+    else (target.*owner).*member = static_cast<M>(value);
+  };
+  return p;
+}
+
+template <typename T, typename M>
+NamedParameter<T> direct(std::string name, Range range, M T::*member) {
+  NamedParameter<T> p;
+  p.name = std::move(name);
+  p.range = range;
+  p.integral = !std::is_floating_point_v<M>;
+  p.set = [member](T& target, double value) {
+    if constexpr (std::is_same_v<M, bool>) target.*member = value != 0.0;
+    else target.*member = static_cast<M>(value);
+  };
+  return p;
+}
+
+/// The optimizer-stack constants as "stack.NAME" (REFERENCE §1 names).
+template <typename T>
+void addStack(std::vector<NamedParameter<T>>& table, StackParameters T::*stack, long max_evaluations) {
+  table.push_back(entry("stack.max_evaluations", closed(1, static_cast<double>(max_evaluations)), stack,
+                        &StackParameters::max_evaluations));
+  table.push_back(entry("stack.sigma0", leftOpen(0, 10), stack, &StackParameters::sigma0));
+  table.push_back(entry("stack.init_guess_num", closed(1, 1000), stack, &StackParameters::init_guess_num));
+  table.push_back(entry("stack.init_guess_tries", closed(1, 1e6), stack, &StackParameters::init_guess_tries));
+  table.push_back(
+      entry("stack.init_guess_more_tries", closed(0, 1e6), stack, &StackParameters::init_guess_more_tries));
+  table.push_back(entry("stack.db_search_num", closed(1, 1000), stack, &StackParameters::db_search_num));
+  table.push_back(entry("stack.max_db_search", closed(0, 1e6), stack, &StackParameters::max_db_search));
+  table.push_back(entry("stack.novelty", closed(0, 100), stack, &StackParameters::novelty));
+  table.push_back(entry("stack.warm_sigma_factor", leftOpen(0, 10), stack, &StackParameters::warm_sigma_factor));
+  table.push_back(entry("stack.cold_sigma_factor", leftOpen(0, 10), stack, &StackParameters::cold_sigma_factor));
+  table.push_back(entry("stack.tolfun", closed(0, 1), stack, &StackParameters::tolfun));
+  table.push_back(entry("stack.tolx", closed(0, 1), stack, &StackParameters::tolx));
+  table.push_back(
+      entry("stack.max_situation_distance", leftOpen(0, 1e9), stack, &StackParameters::max_situation_distance));
+  table.push_back(entry("stack.patience", closed(0, 1e6), stack, &StackParameters::patience));
+}
+
+std::vector<NamedParameter<GraspParameters>> graspTable(const ServiceLimits& limits) {
+  using G = GraspParameters;
+  std::vector<NamedParameter<G>> t = {
+      direct("pregrasp_factor", leftOpen(0, 10), &G::pregrasp_factor),
+      direct("close_factor", leftOpen(0, 1), &G::close_factor),
+      direct("approach_clearance", closed(0, 0.2), &G::approach_clearance),
+      direct("max_width", leftOpen(0, 1), &G::max_width),
+      direct("offcentre_fraction", closed(0, 1), &G::offcentre_fraction),
+      direct("offcentre_penalty", closed(0, 100), &G::offcentre_penalty),
+      direct("wrist_penalty", closed(0, 100), &G::wrist_penalty),
+      direct("max_tilt", closed(0, kPi / 2), &G::max_tilt),
+      direct("tilt_penalty", closed(0, 100), &G::tilt_penalty),
+      direct("min_margin", closed(0, 0.5), &G::min_margin),
+      direct("good_margin", leftOpen(0, 0.5), &G::good_margin),
+      direct("margin_factor", closed(1, 3), &G::margin_factor),
+      direct("max_approach_joint_step", leftOpen(0, kPi), &G::max_approach_joint_step),
+      direct("min_base_clearance", closed(0, 0.5), &G::min_base_clearance),
+      direct("approach_speed", leftOpen(0, 2), &G::approach_speed),
+  };
+  addStack(t, &G::stack, limits.max_evaluations);
+  return t;
+}
+
+std::vector<NamedParameter<PourParameters>> pourTable(const ServiceLimits& limits) {
+  using P = PourParameters;
+  std::vector<NamedParameter<P>> t = {
+      direct("min_ratio", closed(0, 1), &P::min_ratio),
+      direct("max_ratio", closed(0, 1), &P::max_ratio),
+      direct("raise", closed(0, 0.5), &P::raise),
+      direct("prepour_height", closed(0, 1), &P::prepour_height),
+      direct("max_forward_angle", closed(0, kPi), &P::max_forward_angle),
+      direct("forward_penalty", closed(0, 100), &P::forward_penalty),
+      direct("max_gripper_angle", closed(0, kPi), &P::max_gripper_angle),
+      direct("gripper_penalty", closed(0, 100), &P::gripper_penalty),
+      direct("margin_factor", closed(1, 3), &P::margin_factor),
+      direct("max_lowering_joint_step", leftOpen(0, kPi), &P::max_lowering_joint_step),
+      direct("lowering_speed", leftOpen(0, 2), &P::lowering_speed),
+      direct("max_extra_raise", closed(0, 0.5), &P::max_extra_raise),
+      direct("extra_raise_step", leftOpen(0, 0.5), &P::extra_raise_step),
+      direct("extra_raise_penalty", closed(0, 1000), &P::extra_raise_penalty),
+  };
+  addStack(t, &P::stack, limits.max_evaluations);
+  return t;
+}
+
+std::vector<NamedParameter<RegraspParameters>> regraspTable(const ServiceLimits& limits) {
+  using R = RegraspParameters;
+  std::vector<NamedParameter<R>> t = {
+      direct("max_shift", leftOpen(0, 0.5), &R::max_shift),
+      direct("lift_height", closed(0, 1), &R::lift_height),
+      direct("withdraw_factor", closed(0, 10), &R::withdraw_factor),
+      direct("grasp_clearance", closed(0, 0.2), &R::grasp_clearance),
+  };
+  addStack(t, &R::stack, limits.max_evaluations);
+  return t;
+}
+
+std::vector<NamedParameter<PathRequest>> pathTable(const ServiceLimits& limits) {
+  using Q = PathRequest;
+  using P = PathParameters;
+  using O = OmplParameters;
+  std::vector<NamedParameter<Q>> t = {
+      entry("samples", closed(2, 1000), &Q::parameters, &P::samples),
+      entry("margin_factor", closed(1, 3), &Q::parameters, &P::margin_factor),
+      entry("via_distance_unit", leftOpen(0, 10), &Q::parameters, &P::via_distance_unit),
+      entry("max_joint_step", leftOpen(0, kPi), &Q::parameters, &P::max_joint_step),
+      entry("midpoint_joint_step", leftOpen(0, kPi), &Q::parameters, &P::midpoint_joint_step),
+      entry("tool_speed", leftOpen(0, 2), &Q::parameters, &P::tool_speed),
+      entry("speed_scale", leftOpen(0, 1), &Q::parameters, &P::speed_scale),
+      entry("joint_speed", leftOpen(0, 10), &Q::parameters, &P::joint_speed),
+      entry("min_segment_time", leftOpen(0, 1), &Q::parameters, &P::min_segment_time),
+      entry("min_distance", leftOpen(0, 0.1), &Q::parameters, &P::min_distance),
+      entry("near_vertical_cosine", open(0, 1), &Q::parameters, &P::near_vertical_cosine),
+      entry("target_ik_attempts", closed(1, 1000), &Q::parameters, &P::target_ik_attempts),
+      entry("sample_ik_attempts", closed(1, 100), &Q::parameters, &P::sample_ik_attempts),
+      entry("dense_check_candidates", closed(1, 100), &Q::parameters, &P::dense_check_candidates),
+      entry("candidate_spacing", closed(0, 10), &Q::parameters, &P::candidate_spacing),
+      entry("straight_line_first", closed(0, 1), &Q::parameters, &P::straight_line_first),
+      entry("ompl.time_limit", leftOpen(0, limits.max_deadline_seconds), &Q::ompl, &O::time_limit),
+      entry("ompl.range", closed(0, 10), &Q::ompl, &O::range),
+      entry("ompl.max_joint_step", leftOpen(0, 1), &Q::ompl, &O::max_joint_step),
+      entry("ompl.max_tool_step", leftOpen(0, 0.1), &Q::ompl, &O::max_tool_step),
+      entry("ompl.simplify_fraction", closed(0, 1), &Q::ompl, &O::simplify_fraction),
+      entry("ompl.shortcut_attempts", closed(0, 100000), &Q::ompl, &O::shortcut_attempts),
+      entry("ompl.shortcut_clearance", closed(0, 0.1), &Q::ompl, &O::shortcut_clearance),
+      entry("ompl.joint_speed", leftOpen(0, 10), &Q::ompl, &O::joint_speed),
+      entry("ompl.speed_scale", leftOpen(0, 1), &Q::ompl, &O::speed_scale),
+  };
+  // The stack constants live in parameters.stack.
+  std::vector<NamedParameter<P>> stack;
+  addStack(stack, &P::stack, limits.max_evaluations);
+  for (auto& s : stack) {
+    NamedParameter<Q> p;
+    p.name = s.name;
+    p.range = s.range;
+    p.integral = s.integral;
+    p.set = [set = s.set](Q& q, double v) { set(q.parameters, v); };
+    t.push_back(std::move(p));
+  }
+  return t;
+}
+
+std::vector<NamedParameter<SpreadingParameters>> spreadingTable() {
+  using S = SpreadingParameters;
+  return {
+      direct("cycle_length", leftOpen(0, 1), &S::cycle_length),
+      direct("samples_per_cycle", closed(4, 1000), &S::samples_per_cycle),
+      direct("edge_margin", closed(0, 0.5), &S::edge_margin),
+      direct("stream_width", leftOpen(0, 1), &S::stream_width),
+      direct("amplitude_iterations", closed(1, 200), &S::amplitude_iterations),
+      direct("coverage_cell", closed(1e-4, 0.1), &S::coverage_cell),
+  };
+}
+
+/// Applies options.parameters to `target` by the table; names in sorted order, so the first bad
+/// one reported does not depend on the map's iteration order.
+template <typename T>
+void applyParameters(const google::protobuf::Map<std::string, double>& map, const std::string& options_path,
+                     const std::vector<NamedParameter<T>>& table, const ServiceLimits& limits, T& target) {
+  const std::string field = join(options_path, "parameters");
+  checkCount(static_cast<int>(map.size()), limits.max_parameters, field, "entries");
+  std::vector<std::pair<std::string, double>> entries;
+  entries.reserve(map.size());
+  for (const auto& [name, value] : map) {
+    checkText(name, field, limits.max_text_bytes);
+    entries.emplace_back(name, value);
+  }
+  std::sort(entries.begin(), entries.end());
+  for (const auto& entry : entries) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in the lambda below.
+    const std::string& name = entry.first;
+    const double value = entry.second;
+    const std::string entry_field = field + "[\"" + name + "\"]";
+    const auto it = std::find_if(table.begin(), table.end(), [&](const auto& p) { return p.name == name; });
+    if (it == table.end()) {
+      std::vector<std::string> known;
+      for (const auto& p : table) known.push_back(p.name);
+      fail(entry_field, "unknown parameter; known: " + joined(known));
+    }
+    inRange(value, it->range, entry_field);
+    if (it->integral) check(value == std::floor(value), entry_field, "must be an integer, got " + number(value));
+    it->set(target, value);
+  }
+}
+
+QueryOptions decodeOptions(const v1::PlanOptions& message, const std::string& path, const ServiceLimits& limits) {
+  QueryOptions options;
+  options.seed = message.seed();
+  options.use_store = message.has_use_store() ? message.use_store() : true;
+  options.polish = message.polish();
+  if (message.has_budget()) {
+    const auto& budget = message.budget();
+    const std::string evaluations = join(path, "budget.max_evaluations");
+    check(budget.max_evaluations() >= 0 && budget.max_evaluations() <= limits.max_evaluations, evaluations,
+          "must be within [0, " + std::to_string(limits.max_evaluations) + "] (0 keeps the planner's), got " +
+              std::to_string(budget.max_evaluations()));
+    if (budget.max_evaluations() > 0) options.max_evaluations = static_cast<long>(budget.max_evaluations());
+    const std::string deadline = join(path, "budget.deadline_seconds");
+    finite(budget.deadline_seconds(), deadline);
+    check(budget.deadline_seconds() >= 0.0 && budget.deadline_seconds() <= limits.max_deadline_seconds, deadline,
+          "must be within [0, " + number(limits.max_deadline_seconds) + "] s (0 keeps the default), got " +
+              number(budget.deadline_seconds()));
+    if (budget.deadline_seconds() > 0.0) options.deadline_seconds = budget.deadline_seconds();
+  }
+  return options;
+}
+
+void requireHeld(const DecodedSituation& decoded, const std::string& path, const char* planner) {
+  check(decoded.situation.source_in_tool.has_value(), join(path, "source_in_tool"),
+        std::string("must be set: the ") + planner + " planner plans for a source held in the gripper");
+}
+
+void requireFree(const DecodedSituation& decoded, const std::string& path, const char* what) {
+  check(!decoded.situation.source_in_tool.has_value(), join(path, "source_in_tool"),
+        std::string("must not be set: ") + what + " starts with the source standing free");
+}
+
+/// The gripper's opening range of a model ([0, 0] without a gripper).
+std::pair<double, double> openingRange(const KinematicModel& model) {
+  const auto& gripper = model.robot().gripper;
+  if (!gripper) return {0.0, 0.0};
+  return {gripper->min_opening, gripper->max_opening};
+}
+
+void checkOpening(double opening, const KinematicModel& model, const std::string& field) {
+  finite(opening, field);
+  const auto [lo, hi] = openingRange(model);
+  check(opening >= lo - kLimitSlack && opening <= hi + kLimitSlack, field,
+        "must be within the gripper's range [" + number(lo) + ", " + number(hi) + "] m, got " + number(opening));
+}
+
+/// executionStageFromString(), whose error quotes the name as it is: a name that is not printable
+/// is refused here (it is no stage's name either).
+ExecutionStage stageNamed(const std::string& name) {
+  check(printableText(name) == name, "stage", "unknown execution stage '" + name + "'");
+  return executionStageFromString(name);
+}
+
+/// A body the path planner's worlds know: a robot link, the table, the containers or an obstacle.
+bool knownBody(const Situation& situation, const KinematicModel& model, const std::string& name) {
+  if (name == "table" || name == "source" || name == "receiver") return true;
+  if (model.robot().findLink(name) >= 0) return true;
+  return std::any_of(situation.obstacles.begin(), situation.obstacles.end(),
+                     [&](const SceneObject& o) { return o.name == name; });
+}
+
+void checkJoint(double value, int variable, const KinematicModel& model, const std::string& field) {
+  finite(value, field);
+  if (model.isContinuous(variable)) {
+    check(std::abs(value) <= kMaxContinuousJoint, field,
+          "continuous joint '" + model.jointNames()[static_cast<std::size_t>(variable)] + "' must be within +-" +
+              number(kMaxContinuousJoint) + " rad, got " + number(value));
+    return;
+  }
+  const double lo = model.lowerLimits()[variable], hi = model.upperLimits()[variable];
+  check(value >= lo - kLimitSlack && value <= hi + kLimitSlack, field,
+        "joint '" + model.jointNames()[static_cast<std::size_t>(variable)] + "' is outside its limits [" +
+            number(lo) + ", " + number(hi) + "], got " + number(value));
+}
+
+/// A simple polygon's checks: at least three distinct points, non-zero area, no crossing edges.
+std::vector<Eigen::Vector2d> decodePolygon(const google::protobuf::RepeatedPtrField<v1::Vector2>& points,
+                                           const ServiceLimits& limits) {
+  const std::string field = "polygon";
+  checkCount(points.size(), limits.max_polygon_points, field, "points");
+  std::vector<Eigen::Vector2d> polygon;
+  polygon.reserve(static_cast<std::size_t>(points.size()));
+  for (int i = 0; i < points.size(); ++i) {
+    const Eigen::Vector2d p(points[i].x(), points[i].y());
+    const std::string point_field = indexed(field, static_cast<std::size_t>(i));
+    check(p.allFinite(), point_field, "must be finite");
+    check(p.cwiseAbs().maxCoeff() <= limits.max_coordinate, point_field,
+          "is beyond the limit of " + number(limits.max_coordinate) + " m from the origin in a coordinate");
+    if (polygon.empty() || polygon.back() != p) polygon.push_back(p);
+  }
+  while (polygon.size() > 1 && polygon.front() == polygon.back()) polygon.pop_back();
+  const std::size_t n = polygon.size();
+  check(n >= 3, field, "needs at least 3 distinct points, got " + std::to_string(n));
+  double area2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& a = polygon[i];
+    const auto& b = polygon[(i + 1) % n];
+    area2 += a.x() * b.y() - a.y() * b.x();
+  }
+  check(std::abs(area2) > 1e-12, field, "has zero area");
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const double c = (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+    return c > 0.0 ? 1 : c < 0.0 ? -1 : 0;
+  };
+  const auto onSegment = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+    return std::min(a.x(), b.x()) <= p.x() && p.x() <= std::max(a.x(), b.x()) && std::min(a.y(), b.y()) <= p.y() &&
+           p.y() <= std::max(a.y(), b.y());
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& a = polygon[i];
+    const auto& b = polygon[(i + 1) % n];
+    // The next edge folding back onto this one.
+    const auto& c = polygon[(i + 2) % n];
+    check(!(cross(a, b, c) == 0 && (b - a).dot(c - b) < 0.0), field,
+          "is self-intersecting (edges " + std::to_string(i) + " and " + std::to_string((i + 1) % n) + " overlap)");
+    for (std::size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // Adjacent through the closing vertex.
+      const auto& p = polygon[j];
+      const auto& q = polygon[(j + 1) % n];
+      const int d1 = cross(a, b, p), d2 = cross(a, b, q), d3 = cross(p, q, a), d4 = cross(p, q, b);
+      const bool crossing = (d1 * d2 < 0 && d3 * d4 < 0) || (d1 == 0 && onSegment(a, b, p)) ||
+                            (d2 == 0 && onSegment(a, b, q)) || (d3 == 0 && onSegment(p, q, a)) ||
+                            (d4 == 0 && onSegment(p, q, b));
+      check(!crossing, field,
+            "is self-intersecting (edges " + std::to_string(i) + " and " + std::to_string(j) + " cross)");
+    }
+  }
+  return polygon;
+}
+
+/// The spreading planner's grid and pattern stay bounded over the polygon's extent.
+void checkSpreadingExtent(const std::vector<Eigen::Vector2d>& polygon, const SpreadingParameters& parameters,
+                          const std::string& field) {
+  Eigen::Vector2d lo = polygon.front(), hi = polygon.front();
+  for (const auto& p : polygon) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector2d extent = hi - lo;
+  const double cells = (extent.x() / parameters.coverage_cell + 1.0) * (extent.y() / parameters.coverage_cell + 1.0);
+  check(cells <= kMaxCoverageCells, field,
+        "is too large for coverage_cell " + number(parameters.coverage_cell) + " m (" + number(cells) +
+            " cells; at most " + number(kMaxCoverageCells) + ")");
+  const double diagonal = extent.norm();
+  check(diagonal / parameters.cycle_length <= kMaxCycles, field,
+        "is too large for cycle_length " + number(parameters.cycle_length) + " m");
+  // The chord along the main direction lies in the bounding box: at most diagonal / cycle_length
+  // cycles. Amplitudes stay below the diagonal, so consecutive samples are at most
+  // (cycle_length + 2 pi diagonal) / samples_per_cycle apart.
+  const double cycles = std::floor(diagonal / parameters.cycle_length) + 1.0;
+  const double samples = parameters.samples_per_cycle;
+  const double points = cycles * samples;
+  check(points <= kMaxPatternPoints, field,
+        "would get a pattern of about " + number(points) + " points with cycle_length " +
+            number(parameters.cycle_length) + " m and samples_per_cycle " + number(samples) + "; at most " +
+            number(kMaxPatternPoints));
+  const double bisection = (parameters.amplitude_iterations + 2.0) * 2.0 * static_cast<double>(polygon.size());
+  const double segment = (parameters.cycle_length + 2.0 * kPi * diagonal) / samples + parameters.stream_width;
+  const double per_segment = std::min(cells, std::pow(segment / parameters.coverage_cell + 2.0, 2.0));
+  const double steps = points * (bisection + per_segment);
+  check(steps <= kMaxSpreadingSteps, field,
+        "would take the spreading planner about " + number(steps) + " steps with these parameters; at most " +
+            number(kMaxSpreadingSteps) +
+            " (use a coarser coverage_cell, a longer cycle_length, fewer samples_per_cycle or amplitude_iterations)");
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// RequestDecoder.
+
+RequestDecoder::RequestDecoder(const ModelCatalog& catalog, ServiceLimits limits)
+    : catalog_(catalog), limits_(limits) {}
+
+namespace {
+
+/// The situation decoding, with the decoder's catalog and limits at hand.
+class SituationDecoder {
+public:
+  SituationDecoder(const ModelCatalog& catalog, const ServiceLimits& limits) : catalog_(catalog), limits_(limits) {}
+
+  DecodedSituation decode(const v1::Situation& m, const std::string& path) const {
+    const double max_size = 2.0 * limits_.max_coordinate;
+    checkText(m.scene(), join(path, "scene"), limits_.max_text_bytes);
+    checkText(m.robot(), join(path, "robot"), limits_.max_text_bytes);
+    DecodedSituation out;
+    Situation& s = out.situation;
+    if (!m.scene().empty()) {
+      const SceneModel& scene = catalog_.scene(m.scene(), join(path, "scene"));
+      out.scene = &scene;
+      if (!m.robot().empty())
+        check(m.robot() == scene.robot, join(path, "robot"),
+              "must be the scene's robot '" + scene.robot + "' (or empty), got '" + m.robot() + "'");
+      out.model = catalog_.robot(scene.robot, join(path, "scene"));
+      s = sceneSituation(scene, *out.model, join(path, "scene"));
+    } else {
+      check(!m.robot().empty(), join(path, "robot"), "is required without a scene");
+      out.model = catalog_.robot(m.robot(), join(path, "robot"));
+      check(m.has_source(), join(path, "source"), "is required without a scene");
+      check(m.has_receiver(), join(path, "receiver"), "is required without a scene");
+      check(m.has_table(), join(path, "table"), "is required without a scene");
+      s.robot = m.robot();
+      s.joints = out.model->midConfiguration();
+      s.gripper_opening = openingRange(*out.model).second;
+    }
+    const KinematicModel& model = *out.model;
+
+    if (m.has_base_pose()) s.base_pose = decodePose(m.base_pose(), join(path, "base_pose"), limits_.max_coordinate);
+    if (m.has_robot_state()) decodeRobotState(m.robot_state(), join(path, "robot_state"), model, s);
+    if (m.has_source()) s.source = container(m.source(), join(path, "source"));
+    if (m.has_source_pose())
+      s.source_pose = decodePose(m.source_pose(), join(path, "source_pose"), limits_.max_coordinate);
+    if (m.has_receiver()) s.receiver = container(m.receiver(), join(path, "receiver"));
+    if (m.has_receiver_pose())
+      s.receiver_pose = decodePose(m.receiver_pose(), join(path, "receiver_pose"), limits_.max_coordinate);
+    check(s.source.graspable.has_value(), join(path, "source"),
+          "container '" + s.source.name + "' has no graspable part");
+    check(s.source.mouth.size() >= 3, join(path, "source"), "container '" + s.source.name + "' has no mouth polygon");
+    check(s.receiver.mouth.size() >= 3, join(path, "receiver"),
+          "container '" + s.receiver.name + "' has no mouth polygon");
+    if (m.has_table()) {
+      const std::string table = join(path, "table");
+      check(m.table().name().empty() || m.table().name() == "table", table + ".name",
+            "must be 'table' or empty, got '" + m.table().name().substr(0, 64) + "'");
+      s.table = sceneObject(m.table(), table, max_size);
+      s.table.name = "table";
+    }
+
+    const std::string obstacles = join(path, "obstacles");
+    checkCount(m.obstacles_size(), limits_.max_obstacles, obstacles, "obstacles");
+    std::set<std::string> names;
+    for (const SceneObject& o : s.obstacles) names.insert(o.name);
+    s.obstacles.reserve(s.obstacles.size() + static_cast<std::size_t>(m.obstacles_size()));
+    for (int i = 0; i < m.obstacles_size(); ++i) {
+      const std::string field = indexed(obstacles, static_cast<std::size_t>(i));
+      const auto& name = m.obstacles(i).name();
+      checkText(name, field + ".name", limits_.max_text_bytes);
+      check(!name.empty(), field + ".name", "must not be empty");
+      for (const char* reserved : kReservedNames)
+        check(name != reserved, field + ".name", std::string("'") + reserved + "' is reserved");
+      check(names.insert(name).second, field + ".name", "duplicate obstacle name '" + name + "'");
+      s.obstacles.push_back(sceneObject(m.obstacles(i), field, max_size));
+    }
+    if (m.has_source_in_tool())
+      s.source_in_tool = decodePose(m.source_in_tool(), join(path, "source_in_tool"), limits_.max_coordinate);
+
+    try {
+      requireValidSituation(s, model);
+    } catch (const InvalidArgument& e) {
+      std::string argument = e.argument();
+      if (argument.rfind("situation", 0) == 0) argument = path + argument.substr(std::string("situation").size());
+      fail(argument, reasonOf(e));
+    }
+    return out;
+  }
+
+private:
+  /// situationFromScene() with the catalog's loaded containers: no file is read per request.
+  Situation sceneSituation(const SceneModel& scene, const KinematicModel& model, const std::string& field) const {
+    Situation s;
+    s.robot = scene.robot;
+    s.base_pose = scene.base_pose;
+    s.joints = scene.initial_joints.size() > 0 ? scene.initial_joints : model.midConfiguration();
+    s.gripper_opening = openingRange(model).second;
+    s.source = catalog_.container(scene.source.container, field);
+    s.source_pose = scene.source.pose;
+    s.receiver = catalog_.container(scene.receiver.container, field);
+    s.receiver_pose = scene.receiver.pose;
+    s.table = scene.table;
+    s.obstacles = scene.obstacles;
+    return s;
+  }
+
+  void decodeRobotState(const v1::RobotState& m, const std::string& path, const KinematicModel& model,
+                        Situation& s) const {
+    const std::string positions = path + ".joint_positions";
+    const std::string names = path + ".joint_names";
+    checkCount(m.joint_positions_size(), limits_.max_joints, positions, "entries");
+    checkCount(m.joint_names_size(), limits_.max_joints, names, "entries");
+    const int dof = model.dof();
+    if (m.joint_positions_size() > 0) {
+      check(m.joint_positions_size() == dof, positions,
+            "expected " + std::to_string(dof) + " values (the arm's joints " + joined(model.jointNames()) +
+                "), got " + std::to_string(m.joint_positions_size()));
+      // variable[i]: the arm variable the i-th given value belongs to.
+      std::vector<int> variable(static_cast<std::size_t>(dof));
+      for (int i = 0; i < dof; ++i) variable[static_cast<std::size_t>(i)] = i;
+      if (m.joint_names_size() > 0) {
+        check(m.joint_names_size() == dof, names,
+              "must list the arm's " + std::to_string(dof) + " joints (" + joined(model.jointNames()) + "), got " +
+                  std::to_string(m.joint_names_size()));
+        std::vector<bool> seen(static_cast<std::size_t>(dof), false);
+        for (int i = 0; i < dof; ++i) {
+          const std::string field = indexed(names, static_cast<std::size_t>(i));
+          const std::string& name = m.joint_names(i);
+          checkText(name, field, limits_.max_text_bytes);
+          const auto& arm = model.jointNames();
+          const auto it = std::find(arm.begin(), arm.end(), name);
+          check(it != arm.end(), field, "unknown joint '" + name + "'; arm joints: " + joined(arm));
+          const auto v = static_cast<std::size_t>(it - arm.begin());
+          check(!seen[v], field, "duplicate joint '" + name + "'");
+          seen[v] = true;
+          variable[static_cast<std::size_t>(i)] = static_cast<int>(v);
+        }
+      }
+      Eigen::VectorXd q(dof);
+      for (int i = 0; i < dof; ++i) {
+        const int v = variable[static_cast<std::size_t>(i)];
+        checkJoint(m.joint_positions(i), v, model, indexed(positions, static_cast<std::size_t>(i)));
+        q[v] = m.joint_positions(i);
+      }
+      s.joints = q;
+    } else {
+      check(m.joint_names_size() == 0, names, "given without joint_positions");
+    }
+    if (m.has_gripper_opening()) {
+      checkOpening(m.gripper_opening(), model, path + ".gripper_opening");
+      s.gripper_opening = m.gripper_opening();
+    }
+  }
+
+  ContainerModel container(const v1::ContainerRef& m, const std::string& path) const {
+    switch (m.kind_case()) {
+      case v1::ContainerRef::kModel:
+        checkText(m.model(), path + ".model", limits_.max_text_bytes);
+        return catalog_.container(m.model(), path + ".model");
+      case v1::ContainerRef::kYaml: {
+        const std::string field = path + ".yaml";
+        check(m.yaml().size() <= limits_.max_yaml_bytes, field,
+              "is " + std::to_string(m.yaml().size()) + " bytes long; at most " +
+                  std::to_string(limits_.max_yaml_bytes) + " allowed");
+        check(yamlNesting(m.yaml()) <= kMaxYamlNesting, field,
+              "nests deeper than " + std::to_string(kMaxYamlNesting) + " levels");
+        try {
+          // Named without a ".yaml" extension: the model readers require a file's name to match
+          // the model's, which an inline text has no reason to.
+          return parseContainer(m.yaml(), path + " (inline)");
+        } catch (const ModelError& e) {
+          std::string where = e.line() > 0 ? "line " + std::to_string(e.line()) : std::string();
+          if (!e.field().empty()) where += (where.empty() ? "" : ", ") + std::string("field '") + e.field() + "'";
+          fail(field, (where.empty() ? std::string() : where + ": ") + e.reason());
+        } catch (const InvalidArgument& e) {
+          fail(field, reasonOf(e));
+        } catch (const std::exception& e) {
+          fail(field, std::string("is not a container model: ") + e.what());
+        }
+      }
+      case v1::ContainerRef::KIND_NOT_SET: break;
+    }
+    fail(path, "must name a model or give one inline as yaml");
+  }
+
+  SceneObject sceneObject(const v1::SceneObject& m, const std::string& path, double max_size) const {
+    SceneObject o;
+    checkText(m.name(), path + ".name", limits_.max_text_bytes);
+    o.name = m.name();
+    o.pose = decodePose(m.pose(), path + ".pose", limits_.max_coordinate);
+    const std::string shapes = path + ".shapes";
+    checkCount(m.shapes_size(), limits_.max_shapes, shapes, "shapes");
+    check(m.shapes_size() > 0, shapes, "must have at least one shape");
+    o.shapes.reserve(static_cast<std::size_t>(m.shapes_size()));
+    std::set<std::string> names;
+    for (int i = 0; i < m.shapes_size(); ++i) {
+      const auto& shape = m.shapes(i);
+      const std::string field = indexed(shapes, static_cast<std::size_t>(i));
+      checkText(shape.name(), field + ".name", limits_.max_text_bytes);
+      CollisionShape c;
+      c.name = shape.name().empty() ? "shape" + std::to_string(i) : shape.name();
+      check(names.insert(c.name).second, field + ".name", "duplicate shape name '" + c.name + "'");
+      check(shape.has_shape(), field + ".shape", "is required");
+      c.shape = decodeShape(shape.shape(), field + ".shape", max_size);
+      c.origin = decodePose(shape.origin(), field + ".origin", limits_.max_coordinate);
+      o.shapes.push_back(std::move(c));
+    }
+    return o;
+  }
+
+  const ModelCatalog& catalog_;
+  const ServiceLimits& limits_;
+};
+
+}  // namespace
+
+DecodedSituation RequestDecoder::situation(const v1::Situation& message, const std::string& path) const {
+  return SituationDecoder(catalog_, limits_).decode(message, path);
+}
+
+GraspQuery RequestDecoder::grasp(const v1::PlanGraspRequest& request) const {
+  GraspQuery query;
+  query.situation = situation(request.situation(), "situation");
+  requireFree(query.situation, "situation", "grasp planning");
+  query.options = decodeOptions(request.options(), "options", limits_);
+  applyParameters(request.options().parameters(), "options", graspTable(limits_), limits_, query.parameters);
+  check(query.parameters.min_margin <= query.parameters.good_margin, "options.parameters[\"good_margin\"]",
+        "must not be below min_margin");
+  return query;
+}
+
+PourQuery RequestDecoder::pour(const v1::PlanPourLocationRequest& request) const {
+  PourQuery query;
+  query.situation = situation(request.situation(), "situation");
+  requireHeld(query.situation, "situation", "pouring-location");
+  query.options = decodeOptions(request.options(), "options", limits_);
+  applyParameters(request.options().parameters(), "options", pourTable(limits_), limits_, query.parameters);
+  check(query.parameters.min_ratio < query.parameters.max_ratio, "options.parameters[\"max_ratio\"]",
+        "must be above min_ratio");
+  return query;
+}
+
+PathQuery RequestDecoder::path(const v1::PlanPathRequest& request, const std::string& path) const {
+  PathQuery query;
+  query.situation = situation(request.situation(), join(path, "situation"));
+  const KinematicModel& model = *query.situation.model;
+  PathRequest& r = query.request;
+  check(request.has_target(), join(path, "target"), "is required (the target tool pose)");
+  r.target = decodePose(request.target(), join(path, "target"), limits_.max_coordinate);
+  const std::string target_joints = join(path, "target_joints");
+  checkCount(request.target_joints_size(), limits_.max_joints, target_joints, "entries");
+  if (request.target_joints_size() > 0) {
+    check(request.target_joints_size() == model.dof(), target_joints,
+          "expected " + std::to_string(model.dof()) + " values (the arm's joints) or none, got " +
+              std::to_string(request.target_joints_size()));
+    r.target_joints.resize(model.dof());
+    for (int i = 0; i < model.dof(); ++i) {
+      checkJoint(request.target_joints(i), i, model, indexed(target_joints, static_cast<std::size_t>(i)));
+      r.target_joints[i] = request.target_joints(i);
+    }
+  }
+  if (request.has_gripper_opening()) {
+    checkOpening(request.gripper_opening(), model, join(path, "gripper_opening"));
+    r.gripper_opening = request.gripper_opening();
+  } else {
+    r.gripper_opening = query.situation.situation.gripper_opening;
+  }
+  switch (request.method()) {
+    case v1::PATH_METHOD_AUTO: r.method = PathMethod::Auto; break;
+    case v1::PATH_METHOD_HERMITE: r.method = PathMethod::Hermite; break;
+    case v1::PATH_METHOD_OMPL: r.method = PathMethod::Ompl; break;
+    default:
+      fail(join(path, "method"), "unknown path method " + std::to_string(static_cast<int>(request.method())) +
+                                     "; expects PATH_METHOD_AUTO, PATH_METHOD_HERMITE or PATH_METHOD_OMPL");
+  }
+  if (request.has_max_source_tilt()) {
+    inRange(request.max_source_tilt(), leftOpen(0.0, kPi), join(path, "max_source_tilt"));
+    r.max_source_tilt = request.max_source_tilt();
+  }
+  const std::string contacts = join(path, "allowed_contacts");
+  checkCount(request.allowed_contacts_size(), limits_.max_allowed_contacts, contacts, "pairs");
+  r.allowed_contacts.reserve(static_cast<std::size_t>(request.allowed_contacts_size()));
+  for (int i = 0; i < request.allowed_contacts_size(); ++i) {
+    const std::string field = indexed(contacts, static_cast<std::size_t>(i));
+    const auto& pair = request.allowed_contacts(i);
+    for (const auto& [name, suffix] : {std::pair{&pair.body_a(), ".body_a"}, std::pair{&pair.body_b(), ".body_b"}}) {
+      check(!name->empty(), field + suffix, "must name a body");
+      checkText(*name, field + suffix, limits_.max_text_bytes);
+      check(knownBody(query.situation.situation, model, *name), field + suffix,
+            "names '" + *name + "', neither a robot link nor an object of the situation (table, source, receiver, " +
+                "an obstacle)");
+    }
+    r.allowed_contacts.emplace_back(pair.body_a(), pair.body_b());
+  }
+  const std::string options = join(path, "options");
+  query.options = decodeOptions(request.options(), options, limits_);
+  applyParameters(request.options().parameters(), options, pathTable(limits_), limits_, r);
+  return query;
+}
+
+RegraspQuery RequestDecoder::regrasp(const v1::PlanRegraspRequest& request) const {
+  RegraspQuery query;
+  query.situation = situation(request.situation(), "situation");
+  requireHeld(query.situation, "situation", "re-grasp");
+  query.options = decodeOptions(request.options(), "options", limits_);
+  applyParameters(request.options().parameters(), "options", regraspTable(limits_), limits_, query.parameters);
+  return query;
+}
+
+SpreadingQuery RequestDecoder::spreading(const v1::PlanSpreadingRequest& request) const {
+  SpreadingQuery query;
+  // Only the named parameters apply, but the rest of the options must be valid all the same.
+  (void)decodeOptions(request.options(), "options", limits_);
+  applyParameters(request.options().parameters(), "options", spreadingTable(), limits_, query.parameters);
+  if (request.polygon_size() > 0) {
+    query.polygon = decodePolygon(request.polygon(), limits_);
+    checkSpreadingExtent(query.polygon, query.parameters, "polygon");
+    return query;
+  }
+  check(request.has_situation(), "polygon", "give a polygon (3 or more points) or a situation");
+  query.situation = situation(request.situation(), "situation");
+  std::vector<Eigen::Vector2d> mouth;
+  for (const Vec3& p : query.situation->situation.receiver.mouth) mouth.emplace_back(p.x(), p.y());
+  checkSpreadingExtent(mouth, query.parameters, "situation.receiver");
+  return query;
+}
+
+OutcomeQuery RequestDecoder::outcome(const v1::ReportOutcomeRequest& request) const {
+  OutcomeQuery query;
+  checkText(request.planner(), "planner", limits_.max_text_bytes);
+  query.planner = request.planner();
+  const bool path_planner = query.planner == "path";
+  check(query.planner == "grasp" || query.planner == "pour" || query.planner == "regrasp" || path_planner, "planner",
+        "must be one of grasp, pour, regrasp, path; got '" + query.planner + "'");
+  checkText(request.stage(), "stage", limits_.max_text_bytes);
+  checkText(request.reason(), "reason", limits_.max_text_bytes);
+  query.situation = situation(request.situation(), "situation");
+  if (query.planner == "pour") requireHeld(query.situation, "situation", "pouring-location");
+  if (query.planner == "regrasp") requireHeld(query.situation, "situation", "re-grasp");
+  if (query.planner == "grasp") requireFree(query.situation, "situation", "grasp planning");
+  const int dimension = path_planner ? 5 : 3;
+  check(request.parameters_size() == dimension, "parameters",
+        "expected " + std::to_string(dimension) + " values for planner '" + query.planner + "', got " +
+            std::to_string(request.parameters_size()));
+  query.parameters.resize(dimension);
+  for (int i = 0; i < dimension; ++i) {
+    finite(request.parameters(i), indexed("parameters", static_cast<std::size_t>(i)));
+    query.parameters[i] = request.parameters(i);
+  }
+  finite(request.score(), "score");
+  query.score = request.score();
+  query.success = request.success();
+  query.reason = request.reason();
+  if (!query.success) {
+    query.stage = stageNamed(request.stage());
+    const std::string blamed = blamedPlanner(query.stage, query.planner);
+    check(blamed == query.planner, "stage",
+          "a failure at stage '" + request.stage() + "' blames the " + blamed + " planner, not " + query.planner);
+  }
+  if (path_planner) {
+    check(request.has_path(), "path", "is required for planner 'path' (the path query: target and options)");
+    if (request.path().has_situation()) {
+      query.path = path(request.path(), "path");
+    } else {
+      // The path was planned in the outcome's situation.
+      v1::PlanPathRequest with_situation = request.path();
+      *with_situation.mutable_situation() = request.situation();
+      query.path = path(with_situation, "path");
+    }
+  }
+  return query;
+}
+
+PourSimulationQuery RequestDecoder::simulation(const v1::SimulatePourRequest& request) const {
+  PourSimulationQuery query;
+  query.situation = situation(request.situation(), "situation");
+  requireFree(query.situation, "situation", "the pouring procedure");
+  const SceneModel* scene = query.situation.scene;
+  checkText(request.material(), "material", limits_.max_text_bytes);
+  std::string material = request.material();
+  if (material.empty()) {
+    check(scene != nullptr, "material", "is required without a scene");
+    material = scene->material;
+  }
+  query.material = catalog_.material(material, "material");
+
+  finite(request.fill_mass(), "fill_mass");
+  check(request.fill_mass() >= 0.0, "fill_mass", "must be positive (0: the scene's), got " + number(request.fill_mass()));
+  query.fill_mass = request.fill_mass();
+  if (query.fill_mass == 0.0) {
+    check(scene != nullptr, "fill_mass", "is required without a scene");
+    query.fill_mass = scene->fill_mass;
+  }
+  check(query.fill_mass > 0.0, "fill_mass", "must be positive");
+  finite(request.target_amount(), "target_amount");
+  check(request.target_amount() >= 0.0, "target_amount",
+        "must be positive (0: the scene's), got " + number(request.target_amount()));
+  query.target_amount = request.target_amount();
+  if (query.target_amount == 0.0) {
+    check(scene != nullptr, "target_amount", "is required without a scene");
+    query.target_amount = scene->target_amount;
+  }
+  check(query.target_amount > 0.0, "target_amount", "must be positive");
+  check(query.target_amount <= query.fill_mass, "target_amount",
+        "must not exceed fill_mass (" + number(query.fill_mass) + " kg), got " + number(query.target_amount));
+
+  finite(request.max_flow_duration(), "max_flow_duration");
+  if (request.max_flow_duration() == 0.0) {
+    query.max_flow_duration = kDefaultFlowDuration;
+  } else {
+    inRange(request.max_flow_duration(), leftOpen(0.0, kMaxFlowDuration), "max_flow_duration");
+    query.max_flow_duration = request.max_flow_duration();
+  }
+  finite(request.max_robot_seconds(), "max_robot_seconds");
+  if (request.max_robot_seconds() == 0.0) {
+    query.max_robot_seconds = std::min(kDefaultRobotSeconds, limits_.max_robot_seconds);
+  } else {
+    inRange(request.max_robot_seconds(), leftOpen(0.0, limits_.max_robot_seconds), "max_robot_seconds");
+    query.max_robot_seconds = request.max_robot_seconds();
+  }
+  query.known_fill = request.known_fill();
+  query.spreading = request.spreading();
+  query.seed = request.seed();
+  query.use_store = request.has_use_store() ? request.use_store() : true;
+  return query;
+}
+
+}  // namespace decant

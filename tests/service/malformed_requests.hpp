@@ -1,0 +1,60 @@
+#pragma once
+// Generated malformed service requests (issue 7 §3): each starts from a valid request built from a
+// shipped scene and carries exactly one corruption from a broad catalogue (non-finite numbers,
+// bad quaternions, unknown names, oversize repeated fields, bad polygons, budgets out of range,
+// bad inline YAML, missing messages, ...), with the field path the INVALID_ARGUMENT answer must
+// name. Shared by the decoder's test, the real-server suite and the fuzz target's seed corpus.
+// The bases are built against the shipped models ($DECANT_MODEL_DIR or the source tree's models),
+// loaded once on first use; they stay within the default ServiceLimits and any wider ones.
+
+#include "decant/service/request_decoder.hpp"
+#include "decant/service/service_config.hpp"
+
+#include <google/protobuf/message.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace decant {
+
+/// One malformed request.
+struct MalformedRequest {
+  std::string method;      ///< "PlanGrasp", "PlanPourLocation", "PlanPath", "PlanRegrasp", "PlanSpreading", "ReportOutcome" or "SimulatePour".
+  std::shared_ptr<google::protobuf::Message> request; ///< The concrete v1 request of `method`.
+  std::string field;       ///< Field the error's argument must name, itself or a part of it ("situation.robot_state.joint_positions[3]").
+  std::string kind;        ///< The corruption's catalogue name ("nonfinite_joint"), for counting; "valid" for a base.
+  std::string description; ///< What was done, for failure messages.
+};
+
+/// The seven request methods the generator covers, in a fixed order.
+const std::vector<std::string>& malformedMethods();
+/// Every corruption kind of the catalogue, in a fixed order.
+std::vector<std::string> malformedKinds();
+
+/// `count` malformed requests, reproducible from `seed`; every kind appears once `count` is at
+/// least the catalogue's size (kinds are dealt in turn, methods drawn among those a kind applies to).
+/// Oversize fields are sized one or more beyond `limits`.
+std::vector<MalformedRequest> generateMalformedRequests(std::uint64_t seed, std::size_t count,
+                                                        const ServiceLimits& limits);
+/// The valid request of `method` a corruption starts from (drawn from `seed`), for checking that
+/// the bases themselves decode.
+MalformedRequest validRequest(const std::string& method, std::uint64_t seed);
+
+/// True when an error's argument names the expected field: equal to it, or a part of it (it
+/// continues with '.' or '['), so "situation.source" matches "situation.source.model" but not
+/// "situation.source_pose".
+bool expectedFieldMatches(const std::string& argument, const std::string& field);
+
+/// The valid inline container texts the bases use (a source and a receiver, in the format of
+/// models/containers/*.yaml), for seed corpora.
+std::vector<std::string> inlineContainerTexts();
+
+/// Decodes `request` (the v1 request of `method`) with the decoder method of `method`; throws what
+/// the decoder throws.
+void decodeRequest(const RequestDecoder& decoder, const std::string& method, const google::protobuf::Message& request);
+/// decodeRequest() of a generated request.
+void decodeMalformed(const RequestDecoder& decoder, const MalformedRequest& request);
+
+}  // namespace decant
