@@ -1,5 +1,10 @@
-add_executable(decant main.cpp)
-target_link_libraries(decant PRIVATE decant::core decant::model)
+add_executable(decant
+  main.cpp
+  serve_command.cpp
+  plan_command.cpp
+  report_command.cpp
+  store_command.cpp)
+target_link_libraries(decant PRIVATE decant::core decant::model decant::service)
 target_compile_options(decant PRIVATE ${DECANT_WARNINGS})
 if(DECANT_BUILD_BENCHMARKS)
   target_link_libraries(decant PRIVATE decant_bench)

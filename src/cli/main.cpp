@@ -1,9 +1,11 @@
-// The `decant` command line: benchmarks and model tools. Planning and serving subcommands arrive
-// with the planners and service layers.
+// The `decant` command line: the planning server, its client, the experience-store tools,
+// benchmarks and model tools.
 
 #include "decant/core/error.hpp"
 #include "decant/model/model_error.hpp"
 #include "decant/model/model_library.hpp"
+
+#include "commands.hpp"
 
 #ifdef DECANT_WITH_BENCH
 #include "benches.hpp"
@@ -19,13 +21,21 @@ constexpr int kExitUsage = 2;
 constexpr int kExitModelError = 3;
 
 #ifdef DECANT_WITH_BENCH
-constexpr const char* kBenchNames = "expects ik, collision, cmaes, experience, warmstart, planners, tactile, success or flow";
+constexpr const char* kBenchNames = "expects ik, collision, cmaes, experience, warmstart, planners, tactile, success, flow or service";
 #endif
 
 void usage(std::ostream& out) {
   out << "usage: decant <command> [options]\n"
          "\n"
          "commands:\n"
+         "  serve [--config FILE] [--listen HOST:PORT] [--store FILE] [--workers N]\n"
+         "      the gRPC planning service (docs/service.md); loopback only unless configured\n"
+         "  plan grasp|pour|path|regrasp|spreading --scene FILE|NAME [--server HOST:PORT] [--json] [...]\n"
+         "      plan against a running server (or in this process without --server); `decant plan help`\n"
+         "  report grasp|pour|path|regrasp --scene FILE|NAME --parameters P,.. (--success | --stage S) [...]\n"
+         "      report an executed plan's outcome: a success warm-starts, a failure poisons; `decant report help`\n"
+         "  store export|import|stats|prune --store FILE [...]\n"
+         "      the experience store: JSON lines out and in, counts, pruning by age or count; `decant store help`\n"
 #ifdef DECANT_WITH_BENCH
          "  bench ik [--robot NAME|FILE.urdf] [--base LINK --tip LINK] [--samples N] [--seed S] [--quick] [--json FILE]\n"
          "      inverse kinematics under the TRAC-IK protocol, decant beside KDL\n"
@@ -46,6 +56,8 @@ void usage(std::ostream& out) {
          "      the whole pouring procedure on random simulated scenes (seed 001 Table 3)\n"
          "  bench flow [--robot NAME] [--quick] [--json FILE]\n"
          "      flow control in simulation: shaking skills, skill selection, phi learning, accuracy\n"
+         "  bench service [--clients C] [--seconds T] [--quick] [--json FILE]\n"
+         "      C concurrent gRPC clients against a loopback server: throughput and latency\n"
 #endif
          "  models list [--dir DIR]    list the robots, containers, materials and scenes\n"
          "  models check [--dir DIR]   load and validate every model; exit 3 on the first bad one\n"
@@ -118,10 +130,15 @@ int main(int argc, char** argv) {
       if (rest[0] == "tactile") return decant::bench::runTactileBench(options, std::cout);
       if (rest[0] == "success") return decant::bench::runSuccessBench(options, std::cout);
       if (rest[0] == "flow") return decant::bench::runFlowBench(options, std::cout);
+      if (rest[0] == "service") return decant::bench::runServiceBench(options, std::cout);
       throw decant::InvalidArgument("bench", "unknown benchmark '" + rest[0] + "'; " + kBenchNames);
     }
 #endif
     if (args[0] == "models") return modelsCommand(rest);
+    if (args[0] == "serve") return decant::cli::serveCommand(rest);
+    if (args[0] == "plan") return decant::cli::planCommand(rest);
+    if (args[0] == "report") return decant::cli::reportCommand(rest);
+    if (args[0] == "store") return decant::cli::storeCommand(rest);
     std::cerr << "decant: unknown command '" << args[0] << "'\n";
     usage(std::cerr);
     return kExitUsage;

@@ -55,3 +55,5 @@ if(DECANT_BUILD_EXAMPLES)
   set_tests_properties(examples.embedded_executive PROPERTIES PASS_REGULAR_EXPRESSION "pour 2: success" TIMEOUT 300
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
 endif()
+# The service clients: `decant plan`, `report` and `store` in process and against a real server.
+include(${CMAKE_CURRENT_SOURCE_DIR}/service_cli.cmake)
