@@ -1,0 +1,21 @@
+# The libFuzzer target over request decoding and validation (issue 7 §3). Clang only; enabled by
+# -DDECANT_FUZZ=ON together with -DDECANT_SANITIZE=ON (benchmarks/fuzz/run_fuzz.sh configures,
+# builds and runs it in a build directory of its own).
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "DECANT_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+# Coverage feedback from the code under test: the decoder (service), the model readers behind
+# inline container YAML (model) and the situation checks (planners).
+foreach(layer decant_service decant_model decant_planners)
+  target_compile_options(${layer} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
+
+# The fuzz target; `fuzz_requests -write_seeds=DIR` writes the seed corpus (valid requests and a
+# few malformed ones from tests/service/malformed_requests.cpp) and exits.
+add_executable(fuzz_requests fuzz_requests.cpp ${PROJECT_SOURCE_DIR}/tests/service/malformed_requests.cpp)
+target_include_directories(fuzz_requests PRIVATE ${PROJECT_SOURCE_DIR}/tests/service)
+target_link_libraries(fuzz_requests PRIVATE decant::service)
+target_compile_options(fuzz_requests PRIVATE -fsanitize=fuzzer ${DECANT_WARNINGS})
+target_link_options(fuzz_requests PRIVATE -fsanitize=fuzzer)
+target_compile_definitions(fuzz_requests PRIVATE DECANT_FUZZ_MODEL_DIR="${DECANT_SOURCE_MODEL_DIR}")
