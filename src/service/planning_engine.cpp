@@ -289,6 +289,15 @@ grpc::Status PlanningEngine::reportOutcome(const v1::ReportOutcomeRequest& reque
     else if (query.planner == "pour") problem = std::make_unique<PourProblem>(*context);
     else if (query.planner == "regrasp") problem = std::make_unique<RegraspProblem>(*context);
     else problem = std::make_unique<PathProblem>(*context, query.path->request);
+    // Parameters outside the planner's box are no plan it could have made: refused before they
+    // reach the store (the bounds depend on the situation, so the decoder cannot check them).
+    const Eigen::VectorXd lower = problem->lowerBounds(), upper = problem->upperBounds();
+    for (Eigen::Index i = 0; i < query.parameters.size(); ++i)
+      if (query.parameters[i] < lower[i] || query.parameters[i] > upper[i])
+        throw InvalidArgument("parameters[" + std::to_string(i) + "]",
+                              "is " + std::to_string(query.parameters[i]) + ", outside the " + query.planner +
+                                  " planner's range [" + std::to_string(lower[i]) + ", " + std::to_string(upper[i]) +
+                                  "] in this situation");
     ExperienceStore& store = *impl_->store;
     const std::string& container = situation.source.name;
     std::int64_t id = 0;

@@ -765,6 +765,12 @@ TEST(PlanningServer, ReportedSuccessWarmStartsTheNextPlanFromTheStore) {
   status = s.stub->ReportOutcome(context().get(), report, &poisoned);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(status.error_message().rfind("argument 'stage'", 0), 0u) << status.error_message();
+  // Parameters outside the planner's box are refused, naming the entry, and never stored.
+  report.set_stage("grasp");
+  report.set_parameters(1, 1e3);
+  status = s.stub->ReportOutcome(context().get(), report, &poisoned);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message().rfind("argument 'parameters[1]'", 0), 0u) << status.error_message();
   counts = stats(*s.stub);
   EXPECT_EQ(counts.store_entries(), 2);
 }
