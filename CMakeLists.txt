@@ -34,7 +34,9 @@ if(DECANT_SANITIZE)
 endif()
 
 include(GNUInstallDirs)
-set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+# Relative run paths: the installed tree works wherever it is installed (or moved to), and a
+# library finds its sibling decant libraries itself (a RUNPATH is not inherited by dependencies).
+set(CMAKE_INSTALL_RPATH "$ORIGIN" "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # Debian ships the C and the C++ NLopt configs under one package name; pick the C++ one
