@@ -10,11 +10,12 @@ add_library(decant_bench STATIC
   bench_planners.cpp
   bench_tactile.cpp
   bench_success.cpp
-  bench_flow.cpp)
+  bench_flow.cpp
+  bench_service.cpp)
 target_include_directories(decant_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(decant_bench
   PUBLIC decant::core
-  PRIVATE decant::model decant::kinematics decant::collision decant::validation decant::learners decant::planners decant::tactile decant::skills decant::sim
+  PRIVATE decant::model decant::kinematics decant::collision decant::validation decant::learners decant::planners decant::tactile decant::skills decant::sim decant::service
           decant_kdl)
 target_compile_options(decant_bench PRIVATE ${DECANT_WARNINGS})
 

@@ -27,5 +27,7 @@ int runTactileBench(const std::vector<std::string>& args, std::ostream& out);
 int runSuccessBench(const std::vector<std::string>& args, std::ostream& out);
 /// `decant bench flow`: shaking skills (seed 001 Table 2), skill selection, phi learning and accuracy in simulation.
 int runFlowBench(const std::vector<std::string>& args, std::ostream& out);
+/// `decant bench service`: concurrent gRPC clients against a loopback server (issue 7 §3).
+int runServiceBench(const std::vector<std::string>& args, std::ostream& out);
 
 }  // namespace decant::bench

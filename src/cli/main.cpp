@@ -56,7 +56,7 @@ void usage(std::ostream& out) {
          "      the whole pouring procedure on random simulated scenes (seed 001 Table 3)\n"
          "  bench flow [--robot NAME] [--quick] [--json FILE]\n"
          "      flow control in simulation: shaking skills, skill selection, phi learning, accuracy\n"
-         "  bench service [--clients C] [--seconds T] [--quick] [--json FILE]\n"
+         "  bench service [--clients C] [--seconds T] [--evaluations N] [--no-store] [--server HOST:PORT] [--quick] [--json FILE]\n"
          "      C concurrent gRPC clients against a loopback server: throughput and latency\n"
 #endif
          "  models list [--dir DIR]    list the robots, containers, materials and scenes\n"

@@ -55,5 +55,13 @@ if(DECANT_BUILD_EXAMPLES)
   set_tests_properties(examples.embedded_executive PROPERTIES PASS_REGULAR_EXPRESSION "pour 2: success" TIMEOUT 300
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
 endif()
+if(DECANT_BUILD_BENCHMARKS)
+  # Quick end-to-end run of the service benchmark (issue 7): no errors, and its JSON keys.
+  add_test(NAME cli.bench_service_smoke COMMAND decant bench service --quick
+    --json ${CMAKE_CURRENT_BINARY_DIR}/bench_service.json)
+  set_tests_properties(cli.bench_service_smoke PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"errors\": 0, \"throughput_per_s\".*\"p99_ms\"" TIMEOUT 120
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+endif()
 # The service clients: `decant plan`, `report` and `store` in process and against a real server.
 include(${CMAKE_CURRENT_SOURCE_DIR}/service_cli.cmake)
