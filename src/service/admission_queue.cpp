@@ -8,8 +8,10 @@ namespace decant::service_detail {
 
 namespace {
 
-/// How often a waiter looks at its cancellation flag.
-constexpr std::chrono::milliseconds kCancelPoll{5};
+/// How often a waiter looks at its cancellation flag. A grant and the deadline wake it at once;
+/// only noticing a cancel while queued waits for this. Each waiter sleeps on its own condition,
+/// so sixteen queued requests do not wake the planning threads thousands of times a second.
+constexpr std::chrono::milliseconds kCancelPoll{20};
 
 }  // namespace
 
@@ -48,7 +50,7 @@ AdmissionQueue::Slot AdmissionQueue::acquire(std::optional<std::chrono::steady_c
     }
     auto until = now + kCancelPoll;
     if (deadline) until = std::min(until, *deadline);
-    changed_.wait_until(lock, until);
+    self.wake.wait_until(lock, until);
   }
   return Slot(this);
 }
@@ -57,9 +59,10 @@ void AdmissionQueue::release() {
   std::lock_guard lock(mutex_);
   if (!waiters_.empty()) {
     // Hand the slot straight to the longest waiter: busy_ stays.
-    waiters_.front()->granted = true;
+    Waiter* next = waiters_.front();
     waiters_.pop_front();
-    changed_.notify_all();
+    next->granted = true;
+    next->wake.notify_one();
   } else {
     --busy_;
   }

@@ -46,14 +46,15 @@ public:
   int slots() const { return slots_; }
 
 private:
+  /// A queued request with its own wake-up, so that a release wakes only the one it grants.
   struct Waiter {
     bool granted = false;
+    std::condition_variable wake;
   };
   void release();
 
   const int slots_;
   mutable std::mutex mutex_;
-  std::condition_variable changed_;
   int busy_ = 0;                  ///< Slots held (granted waiters included).
   std::deque<Waiter*> waiters_;   ///< In arrival order.
 };

@@ -287,7 +287,7 @@ TEST(AdmissionQueue, AWaiterGivesUpAtItsDeadlineOrWhenCancelled) {
   cancel = true;
   waiter.join();
   EXPECT_TRUE(gave_up.load());
-  EXPECT_LT(secondsSince(raised), 1.0);  // polled every 5 ms
+  EXPECT_LT(secondsSince(raised), 1.0);  // polled every 20 ms
   EXPECT_EQ(queue.waiting(), 0);
   // The abandoned place is gone: the slot goes to the next waiter when released.
   std::thread next([&] { EXPECT_TRUE(queue.acquire(Clock::now() + std::chrono::seconds(30), nullptr)); });
