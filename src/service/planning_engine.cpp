@@ -126,6 +126,8 @@ struct PlanningEngine::Impl {
       status = grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, "out of memory");
     } catch (const std::exception& e) {
       status = grpc::Status(grpc::StatusCode::INTERNAL, e.what());
+    } catch (...) {
+      status = grpc::Status(grpc::StatusCode::INTERNAL, std::string(method) + ": an exception of unknown type");
     }
     in_flight.fetch_sub(1);
     stats.record(method, 1e3 * watch.seconds(), !status.ok());
