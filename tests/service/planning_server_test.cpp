@@ -26,7 +26,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <string>
@@ -675,6 +677,45 @@ TEST(PlanningServer, BearerTokenIsRequiredWhenConfigured) {
   EXPECT_EQ(counts.calls().at("Health").errors(), 4);
   EXPECT_EQ(counts.calls().at("PlanSpreading").requests(), 2);
   EXPECT_EQ(counts.calls().at("PlanSpreading").errors(), 1);
+}
+
+TEST(PlanningServer, TlsServesTrustingClientsAndRefusesPlainText) {
+  // A self-signed certificate for localhost and 127.0.0.1 (tests/service/data, valid until 2126).
+  const std::string data = DECANT_TEST_DATA_DIR;
+  ServiceConfig config;
+  config.tls_certificate_file = data + "/tls_test_cert.pem";
+  config.tls_key_file = data + "/tls_test_key.pem";
+  TestServer s(config);
+  std::ifstream in(config.tls_certificate_file);
+  const std::string certificate((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(certificate.empty());
+
+  grpc::SslCredentialsOptions trust;
+  trust.pem_root_certs = certificate;
+  const auto secure = v1::PlanningService::NewStub(grpc::CreateChannel(s.server->address(), grpc::SslCredentials(trust)));
+  v1::HealthResponse health;
+  const grpc::Status ok = secure->Health(context().get(), v1::HealthRequest(), &health);
+  ASSERT_TRUE(ok.ok()) << describe(ok);
+  EXPECT_EQ(health.status(), "SERVING");
+  // A plain-text client gets no answer (TestServer's stub is insecure).
+  EXPECT_EQ(s.stub->Health(context(5.0).get(), v1::HealthRequest(), &health).error_code(), grpc::StatusCode::UNAVAILABLE);
+  // Nor does a TLS client that does not trust the certificate.
+  const auto untrusting = v1::PlanningService::NewStub(
+      grpc::CreateChannel(s.server->address(), grpc::SslCredentials(grpc::SslCredentialsOptions())));
+  EXPECT_FALSE(untrusting->Health(context(5.0).get(), v1::HealthRequest(), &health).ok());
+}
+
+TEST(PlanningServer, UnreadableTlsFilesAreRefusedNamingTheFile) {
+  ServiceConfig config;
+  config.listen_address = "127.0.0.1:0";
+  config.tls_certificate_file = "/no/such/cert.pem";
+  config.tls_key_file = "/no/such/key.pem";
+  try {
+    PlanningServer server(config, catalog(), nullptr);
+    FAIL() << "a server started without its TLS files";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/no/such/"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PlanningServer, OversizeRequestsAreRefusedAndTheServerSurvives) {
