@@ -36,15 +36,16 @@ class PlanningError(Exception):
 def situation(scene=None, joint_positions=None, gripper_opening=None, source_in_tool=None):
     """A Situation: a shipped scene (ListRobots().scenes) with optional overrides.
 
-    joint_positions: the arm's joints in ListRobots order; gripper_opening [m] (required by the
-    server whenever a robot state is given); source_in_tool: a Pose when the source is held.
+    joint_positions: the arm's joints in ListRobots order; gripper_opening [m] (None: open, as
+    the scene starts); source_in_tool: a Pose when the source is held.
     """
     message = pb.Situation()
     if scene:
         message.scene = scene
-    if joint_positions is not None or gripper_opening is not None:
-        message.robot_state.joint_positions.extend(float(q) for q in (joint_positions or []))
-        message.robot_state.gripper_opening = float(gripper_opening or 0.0)
+    if joint_positions is not None:
+        message.robot_state.joint_positions.extend(float(q) for q in joint_positions)
+    if gripper_opening is not None:
+        message.robot_state.gripper_opening = float(gripper_opening)
     if source_in_tool is not None:
         message.source_in_tool.CopyFrom(source_in_tool)
     return message
