@@ -171,6 +171,21 @@ struct PlanningEngine::Impl {
   const ExperienceStore* storeFor(const QueryOptions& options) const {
     return options.use_store ? store.get() : nullptr;
   }
+
+  /// The common course of an optimizing plan query: the request's evaluation budget into
+  /// `stack_parameters`, a planning slot until the deadline, the robot's workspace set to the
+  /// query's situation, then `run(context, stack request, store or null)`.
+  template <class Query, class Run>
+  grpc::Status plan(Query& query, StackParameters& stack_parameters, const CallControl& control, Run&& run) {
+    if (query.options.max_evaluations) stack_parameters.max_evaluations = *query.options.max_evaluations;
+    const Clock::time_point deadline = planningDeadline(query.options, control);
+    AdmissionQueue::Slot slot;
+    if (grpc::Status s = admit(slot, deadline, control); !s.ok()) return s;
+    auto context = contexts.borrow(query.situation.situation.robot, query.situation.model);
+    context->setSituation(query.situation.situation);
+    run(*context, stack(query.options, deadline, control), storeFor(query.options));
+    return grpc::Status::OK;
+  }
 };
 
 PlanningEngine::PlanningEngine(std::shared_ptr<const ModelCatalog> catalog, std::shared_ptr<ExperienceStore> store,
@@ -186,18 +201,14 @@ grpc::Status PlanningEngine::planGrasp(const v1::PlanGraspRequest& request, v1::
                                        const CallControl& control) {
   return impl_->call("PlanGrasp", [&] {
     GraspQuery query = impl_->decoder.grasp(request);
-    if (query.options.max_evaluations) query.parameters.stack.max_evaluations = *query.options.max_evaluations;
-    const Clock::time_point deadline = impl_->planningDeadline(query.options, control);
-    AdmissionQueue::Slot slot;
-    if (grpc::Status s = impl_->admit(slot, deadline, control); !s.ok()) return s;
-    auto context = impl_->contexts.borrow(query.situation.situation.robot, query.situation.model);
-    context->setSituation(query.situation.situation);
-    GraspRequest r;
-    r.parameters = query.parameters;
-    r.stack = impl_->stack(query.options, deadline, control);
-    r.store = impl_->storeFor(query.options);
-    encodeGraspPlan(decant::planGrasp(*context, r), *query.situation.model, response);
-    return grpc::Status::OK;
+    return impl_->plan(query, query.parameters.stack, control, [&](PlannerContext& context, const StackRequest& stack,
+                                                                   const ExperienceStore* store) {
+      GraspRequest r;
+      r.parameters = query.parameters;
+      r.stack = stack;
+      r.store = store;
+      encodeGraspPlan(decant::planGrasp(context, r), *query.situation.model, response);
+    });
   });
 }
 
@@ -205,18 +216,14 @@ grpc::Status PlanningEngine::planPourLocation(const v1::PlanPourLocationRequest&
                                               v1::PlanPourLocationResponse* response, const CallControl& control) {
   return impl_->call("PlanPourLocation", [&] {
     PourQuery query = impl_->decoder.pour(request);
-    if (query.options.max_evaluations) query.parameters.stack.max_evaluations = *query.options.max_evaluations;
-    const Clock::time_point deadline = impl_->planningDeadline(query.options, control);
-    AdmissionQueue::Slot slot;
-    if (grpc::Status s = impl_->admit(slot, deadline, control); !s.ok()) return s;
-    auto context = impl_->contexts.borrow(query.situation.situation.robot, query.situation.model);
-    context->setSituation(query.situation.situation);
-    PourRequest r;
-    r.parameters = query.parameters;
-    r.stack = impl_->stack(query.options, deadline, control);
-    r.store = impl_->storeFor(query.options);
-    encodePourPlan(planPour(*context, r), *query.situation.model, response);
-    return grpc::Status::OK;
+    return impl_->plan(query, query.parameters.stack, control, [&](PlannerContext& context, const StackRequest& stack,
+                                                                   const ExperienceStore* store) {
+      PourRequest r;
+      r.parameters = query.parameters;
+      r.stack = stack;
+      r.store = store;
+      encodePourPlan(planPour(context, r), *query.situation.model, response);
+    });
   });
 }
 
@@ -224,16 +231,12 @@ grpc::Status PlanningEngine::planPath(const v1::PlanPathRequest& request, v1::Pl
                                       const CallControl& control) {
   return impl_->call("PlanPath", [&] {
     PathQuery query = impl_->decoder.path(request);
-    if (query.options.max_evaluations) query.request.parameters.stack.max_evaluations = *query.options.max_evaluations;
-    const Clock::time_point deadline = impl_->planningDeadline(query.options, control);
-    AdmissionQueue::Slot slot;
-    if (grpc::Status s = impl_->admit(slot, deadline, control); !s.ok()) return s;
-    auto context = impl_->contexts.borrow(query.situation.situation.robot, query.situation.model);
-    context->setSituation(query.situation.situation);
-    query.request.stack = impl_->stack(query.options, deadline, control);
-    query.request.store = impl_->storeFor(query.options);
-    encodePathPlan(decant::planPath(*context, query.request), *query.situation.model, response);
-    return grpc::Status::OK;
+    return impl_->plan(query, query.request.parameters.stack, control,
+                       [&](PlannerContext& context, const StackRequest& stack, const ExperienceStore* store) {
+                         query.request.stack = stack;
+                         query.request.store = store;
+                         encodePathPlan(decant::planPath(context, query.request), *query.situation.model, response);
+                       });
   });
 }
 
@@ -241,18 +244,14 @@ grpc::Status PlanningEngine::planRegrasp(const v1::PlanRegraspRequest& request, 
                                          const CallControl& control) {
   return impl_->call("PlanRegrasp", [&] {
     RegraspQuery query = impl_->decoder.regrasp(request);
-    if (query.options.max_evaluations) query.parameters.stack.max_evaluations = *query.options.max_evaluations;
-    const Clock::time_point deadline = impl_->planningDeadline(query.options, control);
-    AdmissionQueue::Slot slot;
-    if (grpc::Status s = impl_->admit(slot, deadline, control); !s.ok()) return s;
-    auto context = impl_->contexts.borrow(query.situation.situation.robot, query.situation.model);
-    context->setSituation(query.situation.situation);
-    RegraspRequest r;
-    r.parameters = query.parameters;
-    r.stack = impl_->stack(query.options, deadline, control);
-    r.store = impl_->storeFor(query.options);
-    encodeRegraspPlan(decant::planRegrasp(*context, r), response);
-    return grpc::Status::OK;
+    return impl_->plan(query, query.parameters.stack, control, [&](PlannerContext& context, const StackRequest& stack,
+                                                                   const ExperienceStore* store) {
+      RegraspRequest r;
+      r.parameters = query.parameters;
+      r.stack = stack;
+      r.store = store;
+      encodeRegraspPlan(decant::planRegrasp(context, r), response);
+    });
   });
 }
 
