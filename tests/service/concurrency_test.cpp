@@ -5,6 +5,7 @@
 // worker_threads queries plan at once and hands slots out in arrival order. Also run under
 // ThreadSanitizer (scripts/tsan), where the races these tests provoke would be reported.
 
+#include "service_test_util.hpp"
 #include "decant/service/planning_engine.hpp"
 #include "decant/service/planning_server.hpp"
 
@@ -38,6 +39,11 @@
 namespace decant {
 namespace {
 
+using test::TempDir;
+using test::secondsSince;
+
+const auto catalog = test::sharedCatalog;
+
 using Clock = std::chrono::steady_clock;
 using service_detail::AdmissionQueue;
 
@@ -45,34 +51,6 @@ using service_detail::AdmissionQueue;
 constexpr int kThreads = 8;
 /// Evaluation budget of every plan here: small, so each plan takes tens of milliseconds.
 constexpr long kEvaluations = 150;
-
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-std::shared_ptr<const ModelCatalog> catalog() {
-  static const auto models = std::make_shared<const ModelCatalog>(DECANT_TEST_MODEL_DIR);
-  return models;
-}
-
-/// A private temporary directory, removed with everything in it.
-class TempDir {
-public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "decant_concurrency_test_XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) throw Error("cannot create a temporary directory");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  /// A path inside the directory.
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
-private:
-  std::filesystem::path path_;
-};
 
 v1::Situation sceneSituation() {
   v1::Situation s;

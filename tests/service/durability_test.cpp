@@ -4,6 +4,7 @@
 // be in the store file (ReportOutcome answers only once the entry is committed), and a restarted
 // server on the same file serves them and goes on numbering after them.
 
+#include "service_test_util.hpp"
 #include "decant/core/error.hpp"
 #include "decant/learners/experience_store.hpp"
 #include "decant/v1/planning.grpc.pb.h"
@@ -36,41 +37,16 @@ extern char** environ;
 namespace decant {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using test::TempDir;
+using test::secondsSince;
+using test::kSlowdown;
 
-#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
-constexpr double kSlowdown = 10.0;
-#else
-constexpr double kSlowdown = 1.0;
-#endif
+using Clock = std::chrono::steady_clock;
 
 /// Client threads streaming reports at once (the store has one writer; the calls contend for it).
 constexpr int kClients = 4;
 /// Acknowledged reports before the kill.
 constexpr std::size_t kAcknowledgedBeforeKill = 300;
-
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-/// A private temporary directory, removed with everything in it.
-class TempDir {
-public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "decant_durability_test_XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) throw Error("cannot create a temporary directory");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  /// A path inside the directory.
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
-private:
-  std::filesystem::path path_;
-};
 
 /// A `decant serve` child process with its standard output on a pipe.
 class ServeProcess {

@@ -5,6 +5,7 @@
 
 #include "malformed_requests.hpp"
 
+#include "service_test_util.hpp"
 #include "decant/core/error.hpp"
 #include "decant/learners/experience_store.hpp"
 #include "decant/service/model_catalog.hpp"
@@ -26,31 +27,12 @@
 namespace decant {
 namespace {
 
+using test::TempDir;
+
 /// Requests sent (issue 7 §3: at least 1,000).
 constexpr std::size_t kRequests = 1200;
 /// Seed of the generator.
 constexpr std::uint64_t kSeed = 20240707;
-
-/// A private temporary directory, removed with everything in it.
-class TempDir {
-public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "decant_malformed_test_XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) throw Error("cannot create a temporary directory");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  /// A path inside the directory.
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
-private:
-  std::filesystem::path path_;
-};
 
 std::chrono::system_clock::time_point deadline() { return std::chrono::system_clock::now() + std::chrono::seconds(60); }
 

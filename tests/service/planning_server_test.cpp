@@ -5,6 +5,7 @@
 // the client's deadline and cancellation, the bearer token, the request size limit, the experience
 // store's warm start, the SimulatePour stream and the Stats counts.
 
+#include "service_test_util.hpp"
 #include "decant/service/planning_server.hpp"
 
 #include "decant/core/error.hpp"
@@ -37,53 +38,17 @@
 namespace decant {
 namespace {
 
+using test::TempDir;
+using test::secondsSince;
+using test::kSlowdown;
+
+const auto catalog = test::sharedCatalog;
+
 using Clock = std::chrono::steady_clock;
 using Stub = v1::PlanningService::Stub;
 
-// Timing margins grow under a sanitizer, which slows every evaluation and every gRPC hop alike.
-#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
-constexpr double kSlowdown = 10.0;
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer) || __has_feature(address_sanitizer)
-constexpr double kSlowdown = 10.0;
-#else
-constexpr double kSlowdown = 1.0;
-#endif
-#else
-constexpr double kSlowdown = 1.0;
-#endif
-
 constexpr const char* kScene = "iiwa14_default";
 constexpr const char* kRobot = "iiwa14";
-
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-/// The shipped models, loaded once per process and shared by every server of the tests.
-std::shared_ptr<const ModelCatalog> catalog() {
-  static const auto models = std::make_shared<const ModelCatalog>(DECANT_TEST_MODEL_DIR);
-  return models;
-}
-
-/// A private temporary directory, removed with everything in it.
-class TempDir {
-public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "decant_server_test_XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) throw Error("cannot create a temporary directory");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  /// A path inside the directory.
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
-private:
-  std::filesystem::path path_;
-};
 
 /// A server on a free loopback port with its own SQLite store file, and a client stub.
 struct TestServer {

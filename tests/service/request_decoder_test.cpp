@@ -1,6 +1,7 @@
 // RequestDecoder (issue 7 §1): valid requests become the planners' own structs; each class of bad
 // input is refused with InvalidArgument naming the field's path and a reason.
 
+#include "service_test_util.hpp"
 #include "decant/service/request_decoder.hpp"
 
 #include "decant/core/error.hpp"
@@ -21,15 +22,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-const ModelCatalog& catalog() {
-  static const ModelCatalog models(DECANT_TEST_MODEL_DIR);
-  return models;
-}
-
-const RequestDecoder& decoder() {
-  static const RequestDecoder d(catalog(), ServiceLimits{});
-  return d;
-}
+const ModelCatalog& catalog() { return *test::sharedCatalog(); }
+const RequestDecoder& decoder() { return test::defaultDecoder(); }
 
 /// The InvalidArgument `decode` throws ("" and a failure when it throws none or another type).
 InvalidArgument refusal(const std::function<void()>& decode) {

@@ -2,6 +2,7 @@
 // with encodeScene / encodeSituation decodes into the same situation, poses survive a round trip,
 // and plans fill their messages completely.
 
+#include "service_test_util.hpp"
 #include "decant/service/response_encoder.hpp"
 #include "decant/service/scene_encoder.hpp"
 
@@ -19,15 +20,8 @@
 namespace decant {
 namespace {
 
-const ModelCatalog& catalog() {
-  static const ModelCatalog models(DECANT_TEST_MODEL_DIR);
-  return models;
-}
-
-const RequestDecoder& decoder() {
-  static const RequestDecoder d(catalog(), ServiceLimits{});
-  return d;
-}
+const ModelCatalog& catalog() { return *test::sharedCatalog(); }
+const RequestDecoder& decoder() { return test::defaultDecoder(); }
 
 /// A fixed-seed stream of poses: random rotations (uniform quaternions) and positions in a 2 m cube.
 std::vector<Pose> randomPoses(std::size_t n) {
