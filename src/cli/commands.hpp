@@ -111,6 +111,9 @@ private:
   grpc::Status status_;
 };
 
+/// A response as one JSON object with the proto's field names and every field (--json).
+std::string toJson(const google::protobuf::Message& message);
+
 /// The name of a gRPC status code ("INVALID_ARGUMENT").
 std::string statusCodeName(grpc::StatusCode code);
 

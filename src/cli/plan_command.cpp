@@ -125,43 +125,40 @@ public:
         stub_(v1::PlanningService::NewStub(grpc::CreateChannel(options.server, grpc::InsecureChannelCredentials()))) {}
 
   grpc::Status planGrasp(const v1::PlanGraspRequest& q, v1::PlanGraspResponse* r) override {
-    grpc::ClientContext context;
-    prepare(context);
-    return stub_->PlanGrasp(&context, q, r);
+    return call(&Stub::PlanGrasp, q, r);
   }
   grpc::Status planPourLocation(const v1::PlanPourLocationRequest& q, v1::PlanPourLocationResponse* r) override {
-    grpc::ClientContext context;
-    prepare(context);
-    return stub_->PlanPourLocation(&context, q, r);
+    return call(&Stub::PlanPourLocation, q, r);
   }
   grpc::Status planPath(const v1::PlanPathRequest& q, v1::PlanPathResponse* r) override {
-    grpc::ClientContext context;
-    prepare(context);
-    return stub_->PlanPath(&context, q, r);
+    return call(&Stub::PlanPath, q, r);
   }
   grpc::Status planRegrasp(const v1::PlanRegraspRequest& q, v1::PlanRegraspResponse* r) override {
-    grpc::ClientContext context;
-    prepare(context);
-    return stub_->PlanRegrasp(&context, q, r);
+    return call(&Stub::PlanRegrasp, q, r);
   }
   grpc::Status planSpreading(const v1::PlanSpreadingRequest& q, v1::PlanSpreadingResponse* r) override {
-    grpc::ClientContext context;
-    prepare(context);
-    return stub_->PlanSpreading(&context, q, r);
+    return call(&Stub::PlanSpreading, q, r);
   }
   grpc::Status reportOutcome(const v1::ReportOutcomeRequest& q, v1::ReportOutcomeResponse* r) override {
-    grpc::ClientContext context;
-    prepare(context);
-    return stub_->ReportOutcome(&context, q, r);
+    return call(&Stub::ReportOutcome, q, r);
   }
   grpc::Status listRobots(const v1::ListRobotsRequest& q, v1::ListRobotsResponse* r) override {
-    grpc::ClientContext context;
-    prepare(context);
-    return stub_->ListRobots(&context, q, r);
+    return call(&Stub::ListRobots, q, r);
   }
   std::string where() const override { return "server " + address_; }
 
 private:
+  using Stub = v1::PlanningService::Stub;
+
+  /// One unary call of the stub with this client's deadline and token.
+  template <class Request, class Response>
+  grpc::Status call(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*), const Request& q,
+                    Response* r) const {
+    grpc::ClientContext context;
+    prepare(context);
+    return (stub_.get()->*method)(&context, q, r);
+  }
+
   void prepare(grpc::ClientContext& context) const {
     if (!token_.empty()) context.AddMetadata("authorization", "Bearer " + token_);
     if (deadline_)
@@ -173,7 +170,7 @@ private:
   std::string address_;
   std::string token_;
   std::optional<double> deadline_;
-  std::unique_ptr<v1::PlanningService::Stub> stub_;
+  std::unique_ptr<Stub> stub_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -555,17 +552,25 @@ void printStatistics(std::ostream& out, const v1::PlanReport& report) {
 }
 
 /// Prints the response (JSON or readable) and returns the exit code of its status.
+}  // namespace
+
+std::string toJson(const google::protobuf::Message& message) {
+  std::string json;
+  google::protobuf::util::JsonPrintOptions print;
+  print.preserve_proto_field_names = true;
+  print.always_print_primitive_fields = true;
+  if (const auto status = google::protobuf::util::MessageToJsonString(message, &json, print); !status.ok())
+    throw Error("encoding the response as JSON: " + std::string(status.message()));
+  return json;
+}
+
+namespace {
+
 template <class Response, class Details>
 int finish(const ClientOptions& options, const std::string& kind, const std::string& where, const Response& response,
            Details&& details) {
   if (options.json) {
-    std::string json;
-    google::protobuf::util::JsonPrintOptions print;
-    print.preserve_proto_field_names = true;
-    print.always_print_primitive_fields = true;
-    if (const auto status = google::protobuf::util::MessageToJsonString(response, &json, print); !status.ok())
-      throw Error("encoding the response as JSON: " + std::string(status.message()));
-    std::cout << json << '\n';
+    std::cout << toJson(response) << '\n';
   } else {
     printReport(std::cout, kind, where, response.report());
     if (response.report().status() == v1::SUCCESS) details(std::cout);  // a failed plan's poses are empty

@@ -6,7 +6,6 @@
 
 #include "decant/core/error.hpp"
 
-#include <google/protobuf/util/json_util.h>
 
 #include <iostream>
 
@@ -98,13 +97,7 @@ int reportCommand(const std::vector<std::string>& args) {
     throw CallFailed("ReportOutcome", status);
 
   if (options.json) {
-    std::string json;
-    google::protobuf::util::JsonPrintOptions print;
-    print.preserve_proto_field_names = true;
-    print.always_print_primitive_fields = true;
-    if (const auto status = google::protobuf::util::MessageToJsonString(response, &json, print); !status.ok())
-      throw Error("encoding the response as JSON: " + std::string(status.message()));
-    std::cout << json << '\n';
+    std::cout << toJson(response) << '\n';
   } else {
     std::cout << "experience " << response.experience_id() << " stored ("
               << (response.poison() ? "a bad example: poisons the " + kind + " planner's parameters near it"
