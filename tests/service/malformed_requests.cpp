@@ -1,5 +1,7 @@
 #include "malformed_requests.hpp"
 
+#include "decant/service/scene_encoder.hpp"
+
 #include "decant/core/error.hpp"
 #include "decant/core/units.hpp"
 #include "decant/service/model_catalog.hpp"
@@ -154,32 +156,6 @@ void setNearPose(v1::Pose* out, const Pose& pose, Rng& rng) {
   setPose(out, pose.translation() + shift, Eigen::Quaterniond(pose.linear()) * turn);
 }
 
-void setShape(v1::Shape* out, const Shape& shape) {
-  switch (shape.type) {
-    case Shape::Type::Box: setVector(out->mutable_box()->mutable_size(), shape.size); break;
-    case Shape::Type::Sphere: out->mutable_sphere()->set_radius(shape.radius()); break;
-    case Shape::Type::Cylinder:
-      out->mutable_cylinder()->set_radius(shape.radius());
-      out->mutable_cylinder()->set_length(shape.length());
-      break;
-    case Shape::Type::Capsule:
-      out->mutable_capsule()->set_radius(shape.radius());
-      out->mutable_capsule()->set_length(shape.length());
-      break;
-  }
-}
-
-void setObject(v1::SceneObject* out, const SceneObject& object) {
-  out->set_name(object.name);
-  setPose(out->mutable_pose(), object.pose);
-  for (const CollisionShape& shape : object.shapes) {
-    v1::ObjectShape* s = out->add_shapes();
-    s->set_name(shape.name);
-    setShape(s->mutable_shape(), shape.shape);
-    setPose(s->mutable_origin(), shape.origin);
-  }
-}
-
 /// A random valid shape of each kind, up to 20 cm.
 void setRandomShape(v1::Shape* out, Rng& rng) {
   switch (rng.index(4)) {
@@ -317,7 +293,7 @@ void buildSituation(Base& b, Rng& rng, bool explicit_style, bool held) {
     if (rng.chance(0.3)) setNearPose(s->mutable_receiver_pose(), scene.receiver.pose, rng);
     if (rng.chance(0.2)) setContainer(s->mutable_source(), true, rng);
     if (rng.chance(0.2)) setContainer(s->mutable_receiver(), false, rng);
-    if (rng.chance(0.15)) setObject(s->mutable_table(), scene.table);
+    if (rng.chance(0.15)) encodeSceneObject(scene.table, s->mutable_table());
     const int extra = rng.chance(0.4) ? static_cast<int>(rng.between(1, 3)) : 0;
     for (int i = 0; i < extra; ++i) addObstacle(s, rng);
   } else {
@@ -328,9 +304,9 @@ void buildSituation(Base& b, Rng& rng, bool explicit_style, bool held) {
     setNearPose(s->mutable_source_pose(), scene.source.pose, rng);
     setContainer(s->mutable_receiver(), false, rng);
     setNearPose(s->mutable_receiver_pose(), scene.receiver.pose, rng);
-    setObject(s->mutable_table(), scene.table);
+    encodeSceneObject(scene.table, s->mutable_table());
     if (rng.chance(0.3)) s->mutable_table()->clear_name();  // empty means "table"
-    for (const SceneObject& o : scene.obstacles) setObject(s->add_obstacles(), o);
+    for (const SceneObject& o : scene.obstacles) encodeSceneObject(o, s->add_obstacles());
     const int extra = rng.chance(0.5) ? static_cast<int>(rng.between(1, 3)) : 0;
     for (int i = 0; i < extra; ++i) addObstacle(s, rng);
   }
