@@ -27,14 +27,20 @@ Pose Situation::currentSourcePose(const KinematicModel& model) const {
 }
 
 Situation situationFromScene(const SceneModel& scene, const ModelLibrary& library, const KinematicModel& model) {
+  return situationFromScene(scene, library.container(scene.source.container),
+                            library.container(scene.receiver.container), model);
+}
+
+Situation situationFromScene(const SceneModel& scene, const ContainerModel& source, const ContainerModel& receiver,
+                             const KinematicModel& model) {
   Situation s;
   s.robot = scene.robot;
   s.base_pose = scene.base_pose;
   s.joints = scene.initial_joints.size() > 0 ? scene.initial_joints : model.midConfiguration();
   s.gripper_opening = model.robot().gripper ? model.robot().gripper->max_opening : 0.0;
-  s.source = library.container(scene.source.container);
+  s.source = source;
   s.source_pose = scene.source.pose;
-  s.receiver = library.container(scene.receiver.container);
+  s.receiver = receiver;
   s.receiver_pose = scene.receiver.pose;
   s.table = scene.table;
   s.obstacles = scene.obstacles;

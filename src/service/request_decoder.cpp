@@ -657,18 +657,8 @@ public:
 private:
   /// situationFromScene() with the catalog's loaded containers: no file is read per request.
   Situation sceneSituation(const SceneModel& scene, const KinematicModel& model, const std::string& field) const {
-    Situation s;
-    s.robot = scene.robot;
-    s.base_pose = scene.base_pose;
-    s.joints = scene.initial_joints.size() > 0 ? scene.initial_joints : model.midConfiguration();
-    s.gripper_opening = openingRange(model).second;
-    s.source = catalog_.container(scene.source.container, field);
-    s.source_pose = scene.source.pose;
-    s.receiver = catalog_.container(scene.receiver.container, field);
-    s.receiver_pose = scene.receiver.pose;
-    s.table = scene.table;
-    s.obstacles = scene.obstacles;
-    return s;
+    return situationFromScene(scene, catalog_.container(scene.source.container, field),
+                              catalog_.container(scene.receiver.container, field), model);
   }
 
   void decodeRobotState(const v1::RobotState& m, const std::string& path, const KinematicModel& model,

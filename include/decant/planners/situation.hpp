@@ -42,6 +42,10 @@ struct Situation {
 /// The situation of a scene: its robot state, containers, table and obstacles (nothing held).
 /// Empty initial joints become the model's mid configuration.
 Situation situationFromScene(const SceneModel& scene, const ModelLibrary& library, const KinematicModel& model);
+/// The same with the scene's source and receiver models already loaded (no file is read): what a
+/// server with its models in memory uses.
+Situation situationFromScene(const SceneModel& scene, const ContainerModel& source, const ContainerModel& receiver,
+                             const KinematicModel& model);
 
 /// Throws InvalidArgument naming the field ("situation.joints", "situation.source_pose", ...) when a
 /// pose or number is not finite, a rotation is not orthonormal, joints have the wrong size, the
