@@ -40,6 +40,8 @@ namespace decant {
 namespace {
 
 using test::TempDir;
+using test::describe;
+using test::withoutTimes;
 using test::secondsSince;
 
 const auto catalog = test::sharedCatalog;
@@ -96,24 +98,6 @@ v1::ReportOutcomeRequest successReport(const v1::PlanGraspResponse& grasp) {
   r.set_score(grasp.score());
   r.set_success(true);
   return r;
-}
-
-/// The response without wall-clock measurements, which differ from run to run.
-template <typename Response>
-Response withoutTimes(Response response) {
-  v1::PlanReport* report = response.mutable_report();
-  report->clear_seconds();
-  report->clear_validation_seconds();
-  v1::Statistics* s = report->mutable_statistics();
-  s->clear_warm_start_seconds();
-  s->clear_random_start_seconds();
-  s->clear_optimizer_seconds();
-  s->clear_polish_seconds();
-  return response;
-}
-
-std::string describe(const grpc::Status& status) {
-  return std::to_string(static_cast<int>(status.error_code())) + " " + status.error_message();
 }
 
 /// One deterministic query: a grasp or a pouring location with its seed.

@@ -39,6 +39,8 @@ namespace decant {
 namespace {
 
 using test::TempDir;
+using test::describe;
+using test::withoutTimes;
 using test::secondsSince;
 using test::kSlowdown;
 
@@ -75,10 +77,6 @@ std::unique_ptr<grpc::ClientContext> context(double seconds = 60.0 * kSlowdown) 
   c->set_deadline(std::chrono::system_clock::now() +
                   std::chrono::duration_cast<std::chrono::system_clock::duration>(timeout));
   return c;
-}
-
-std::string describe(const grpc::Status& status) {
-  return std::to_string(static_cast<int>(status.error_code())) + " " + status.error_message();
 }
 
 v1::Situation sceneSituation() {
@@ -164,20 +162,6 @@ void expectTrajectory(const v1::JointTrajectory& t, const KinematicModel& model,
       EXPECT_GT(t.points(i).time_from_start(), t.points(i - 1).time_from_start()) << what << " point " << i;
     }
   }
-}
-
-/// The response without the wall-clock measurements, which differ from run to run.
-template <typename Response>
-Response withoutTimes(Response response) {
-  v1::PlanReport* report = response.mutable_report();
-  report->clear_seconds();
-  report->clear_validation_seconds();
-  v1::Statistics* s = report->mutable_statistics();
-  s->clear_warm_start_seconds();
-  s->clear_random_start_seconds();
-  s->clear_optimizer_seconds();
-  s->clear_polish_seconds();
-  return response;
 }
 
 v1::PlanGraspResponse planGraspOk(Stub& stub, const v1::PlanGraspRequest& request) {

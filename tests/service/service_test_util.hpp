@@ -5,6 +5,9 @@
 #include "decant/core/error.hpp"
 #include "decant/service/model_catalog.hpp"
 #include "decant/service/request_decoder.hpp"
+#include "decant/v1/planning.pb.h"
+
+#include <grpcpp/support/status.h>
 
 #include <stdlib.h>
 
@@ -44,6 +47,25 @@ inline const RequestDecoder& defaultDecoder() {
 /// Seconds on the steady clock since `start`.
 inline double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// A status for failure messages: its numeric code and message.
+inline std::string describe(const grpc::Status& status) {
+  return std::to_string(static_cast<int>(status.error_code())) + " " + status.error_message();
+}
+
+/// A plan response without its wall-clock measurements, which differ from run to run.
+template <typename Response>
+Response withoutTimes(Response response) {
+  v1::PlanReport* report = response.mutable_report();
+  report->clear_seconds();
+  report->clear_validation_seconds();
+  v1::Statistics* s = report->mutable_statistics();
+  s->clear_warm_start_seconds();
+  s->clear_random_start_seconds();
+  s->clear_optimizer_seconds();
+  s->clear_polish_seconds();
+  return response;
 }
 
 /// A private temporary directory, removed with everything in it.
