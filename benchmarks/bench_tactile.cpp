@@ -4,7 +4,8 @@
 //   rice 200 g and coffee powder 100 g from a 60 g rigid bottle at 8 deg/s (seed 000 §4.2), per
 //   phase (initial / outflow / poured, from the simulator's truth), for the seed's 1000-sample
 //   moving average and for our Kalman filter. Grip by seed 000 Algorithm 1 throughout.
-// - grasp: seed 002's 18 objects x 6 positions x 3 trials, open loop versus reactive.
+// - grasp: seed 002's 18 objects x 6 positions x 3 trials, open loop versus reactive, and as a check
+//   the same number of trials on objects and positions redrawn from a separate stream (held_out).
 // - rigidity: seed 004's objects, S_o, classification accuracy and the seed's orderings.
 // - servo: settling of the tactile servo to 0.7 / 0.7 / 1.4 N (seed 004 §6.2) within 5 %.
 
@@ -257,7 +258,126 @@ struct GraspStats {
   int trials = 0, successes = 0, damaged = 0;
   std::map<std::string, int> failures;
   std::vector<double> forces;  // successful trials
+  double rate() const { return trials > 0 ? static_cast<double>(successes) / trials : 0.0; }
+  Json failuresJson() const {
+    Json j;
+    for (const char* c : {"no_grasp", "no_lift", "rotated", "slip"}) j.set(c, failures.count(c) ? failures.at(c) : 0);
+    return j;
+  }
 };
+
+/// One grasp trial: the object as the hand meets it, where, and the trial's seed.
+struct GraspCase {
+  GraspObject object;
+  GraspPosition position;
+  std::uint64_t seed = 0;
+};
+
+/// Open loop against reactive over a list of trials, pooled and per object name.
+struct GraspSetResult {
+  GraspStats open, reactive;
+  std::vector<double> reductions;  // per object: 1 - mean reactive force / mean open-loop force
+  Json per_object;
+  std::vector<std::vector<std::string>> rows;
+
+  /// The pooled figures in the JSON shape of issue 6.
+  Json toJson() const {
+    Json j;
+    j.set("trials", reactive.trials);
+    j.set("open_loop_success_rate", open.rate());
+    j.set("reactive_success_rate", reactive.rate());
+    j.set("median_force_reduction", median(reductions));
+    j.set("damaged", reactive.damaged);
+    j.set("open_loop_damaged", open.damaged);
+    Json fbc;
+    fbc.set("reactive", reactive.failuresJson());
+    fbc.set("open_loop", open.failuresJson());
+    j.set("failures_by_class", fbc);
+    j.set("open_loop_mean_force_n", mean(open.forces));
+    j.set("reactive_mean_force_n", mean(reactive.forces));
+    return j;
+  }
+};
+
+GraspSetResult runGraspSet(const std::vector<GraspCase>& cases) {
+  GraspSetResult result;
+  struct PerObject {
+    std::vector<double> open_forces, reactive_forces;
+    int open_successes = 0, reactive_successes = 0, trials = 0, reactive_damaged = 0;
+  };
+  std::vector<std::string> order;
+  std::map<std::string, PerObject> by_name;
+  for (const GraspCase& c : cases) {
+    if (!by_name.count(c.object.name)) order.push_back(c.object.name);
+    PerObject& po = by_name[c.object.name];
+    ++po.trials;
+    for (int mode = 0; mode < 2; ++mode) {
+      SdhHandSim sim(SdhHandSimParameters{}, c.object, c.position, c.seed);
+      const GraspTrialResult r = mode == 0 ? sim.runOpenLoop() : sim.runReactive(ReactiveGraspParameters{});
+      GraspStats& st = mode == 0 ? result.open : result.reactive;
+      ++st.trials;
+      if (r.damaged) {
+        ++st.damaged;
+        if (mode == 1) ++po.reactive_damaged;
+      }
+      if (r.outcome == GraspOutcome::Success) {
+        ++st.successes;
+        st.forces.push_back(r.grasp_force);
+        (mode == 0 ? po.open_forces : po.reactive_forces).push_back(r.grasp_force);
+        ++(mode == 0 ? po.open_successes : po.reactive_successes);
+      } else {
+        ++st.failures[toString(r.outcome)];
+      }
+    }
+  }
+  for (const std::string& name : order) {
+    const PerObject& po = by_name.at(name);
+    double reduction = std::nan("");
+    if (!po.open_forces.empty() && !po.reactive_forces.empty()) {
+      reduction = 1.0 - mean(po.reactive_forces) / mean(po.open_forces);
+      result.reductions.push_back(reduction);
+    }
+    const double n = po.trials;
+    Json oj;
+    oj.set("open_loop_success", po.open_successes / n);
+    oj.set("reactive_success", po.reactive_successes / n);
+    oj.set("open_loop_force_n", mean(po.open_forces));
+    oj.set("reactive_force_n", mean(po.reactive_forces));
+    oj.set("force_reduction", reduction);
+    oj.set("reactive_damaged", po.reactive_damaged);
+    result.per_object.set(name, oj);
+    result.rows.push_back({name, fixed(100.0 * po.open_successes / n, 1), fixed(100.0 * po.reactive_successes / n, 1),
+                           fixed(mean(po.open_forces), 2), fixed(mean(po.reactive_forces), 2),
+                           std::isfinite(reduction) ? fixed(100.0 * reduction, 1) : "-"});
+  }
+  return result;
+}
+
+constexpr const char* kHeldOutDescription =
+    "each of the 18 objects redrawn per trial (mass x U[0.75, 1.25], friction x U[0.85, 1.15], stiffness x "
+    "U[0.7, 1.4], width and height x U[0.9, 1.1]) at a position uniform over across [-12, 12] mm, along [-5, 25] mm, "
+    "from a seed stream apart from the main set's";
+
+/// `per_object` trials per object of seed 002's set, with the object and the position redrawn for
+/// each trial as kHeldOutDescription says: values the controller's constants were never set on.
+std::vector<GraspCase> heldOutCases(const std::vector<GraspObject>& objects, std::size_t per_object, std::uint64_t seed) {
+  RandomStream random(seed * 7919ULL + 0x5eedULL);
+  std::vector<GraspCase> cases;
+  for (const GraspObject& base : objects)
+    for (std::size_t i = 0; i < per_object; ++i) {
+      GraspCase c;
+      c.object = base;
+      c.object.mass *= random.uniform(0.75, 1.25);
+      c.object.friction *= random.uniform(0.85, 1.15);
+      c.object.stiffness *= random.uniform(0.7, 1.4);
+      c.object.width *= random.uniform(0.9, 1.1);
+      c.object.height *= random.uniform(0.9, 1.1);
+      c.position = {random.uniform(-0.012, 0.012), random.uniform(-0.005, 0.025)};
+      c.seed = random.uniformIndex(1ULL << 62);
+      cases.push_back(std::move(c));
+    }
+  return cases;
+}
 
 struct RigidityTrial {
   RigidityResult result;
@@ -394,71 +514,28 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
   const std::vector<GraspObject> objects = seed002Objects();
   const auto positions = seed002Positions();
   const int grasp_trials = quick ? 1 : 3;
-  GraspStats open, reactive;
-  std::vector<double> reductions;
-  Json per_object;
-  std::vector<std::vector<std::string>> grasp_rows;
-  for (std::size_t o = 0; o < objects.size(); ++o) {
-    const std::size_t position_count = quick ? 2 : positions.size();
-    std::vector<double> of, rf;
-    int os = 0, rs = 0, n = 0;
+  const std::size_t position_count = quick ? 2 : positions.size();
+  std::vector<GraspCase> cases;
+  for (std::size_t o = 0; o < objects.size(); ++o)
     for (std::size_t p = 0; p < position_count; ++p)
-      for (int t = 0; t < grasp_trials; ++t) {
-        const std::uint64_t s = seed * 1000003ULL + o * 1000 + p * 10 + static_cast<std::uint64_t>(t);
-        ++n;
-        for (int mode = 0; mode < 2; ++mode) {
-          SdhHandSim sim(SdhHandSimParameters{}, objects[o], positions[p], s);
-          const GraspTrialResult r = mode == 0 ? sim.runOpenLoop() : sim.runReactive(ReactiveGraspParameters{});
-          GraspStats& st = mode == 0 ? open : reactive;
-          ++st.trials;
-          if (r.damaged) ++st.damaged;
-          if (r.outcome == GraspOutcome::Success) {
-            ++st.successes;
-            st.forces.push_back(r.grasp_force);
-            (mode == 0 ? of : rf).push_back(r.grasp_force);
-            ++(mode == 0 ? os : rs);
-          } else {
-            ++st.failures[toString(r.outcome)];
-          }
-        }
-      }
-    double reduction = std::nan("");
-    if (!of.empty() && !rf.empty()) {
-      reduction = 1.0 - mean(rf) / mean(of);
-      reductions.push_back(reduction);
-    }
-    Json oj;
-    oj.set("open_loop_success", static_cast<double>(os) / n);
-    oj.set("reactive_success", static_cast<double>(rs) / n);
-    oj.set("open_loop_force_n", mean(of));
-    oj.set("reactive_force_n", mean(rf));
-    oj.set("force_reduction", reduction);
-    per_object.set(objects[o].name, oj);
-    grasp_rows.push_back({objects[o].name, fixed(100.0 * os / n, 1), fixed(100.0 * rs / n, 1), fixed(mean(of), 2),
-                          fixed(mean(rf), 2), std::isfinite(reduction) ? fixed(100.0 * reduction, 1) : "-"});
-  }
-  auto failures = [](const GraspStats& st) {
-    Json j;
-    for (const char* c : {"no_grasp", "no_lift", "rotated", "slip"}) j.set(c, st.failures.count(c) ? st.failures.at(c) : 0);
-    return j;
-  };
-  Json grasp;
-  grasp.set("trials", reactive.trials);
-  grasp.set("open_loop_success_rate", static_cast<double>(open.successes) / open.trials);
-  grasp.set("reactive_success_rate", static_cast<double>(reactive.successes) / reactive.trials);
-  grasp.set("median_force_reduction", median(reductions));
-  grasp.set("damaged", reactive.damaged);
-  grasp.set("open_loop_damaged", open.damaged);
-  Json fbc;
-  fbc.set("reactive", failures(reactive));
-  fbc.set("open_loop", failures(open));
-  grasp.set("failures_by_class", fbc);
-  grasp.set("open_loop_mean_force_n", mean(open.forces));
-  grasp.set("reactive_mean_force_n", mean(reactive.forces));
+      for (int t = 0; t < grasp_trials; ++t)
+        cases.push_back({objects[o], positions[p], seed * 1000003ULL + o * 1000 + p * 10 + static_cast<std::uint64_t>(t)});
+  const GraspSetResult set = runGraspSet(cases);
+  Json grasp = set.toJson();
   grasp.set("force_measure", "sum over the six matrices of the strongest region's F = P * A while held (seed 002 §3.2)");
-  grasp.set("objects", per_object);
+  grasp.set("objects", set.per_object);
+  // The same count of trials on objects and positions none of the controller's constants were
+  // chosen on: a check of the figure above, not a target.
+  const GraspSetResult held_out = runGraspSet(heldOutCases(objects, position_count * static_cast<std::size_t>(grasp_trials), seed));
+  Json held = held_out.toJson();
+  held.set("drawn", kHeldOutDescription);
+  held.set("objects", held_out.per_object);
+  grasp.set("held_out", held);
   json.set("grasp", grasp);
-  printTable(out, {"object", "OLG %", "RG %", "OLG N", "RG N", "reduction %"}, grasp_rows);
+  printTable(out, {"object", "OLG %", "RG %", "OLG N", "RG N", "reduction %"}, set.rows);
+  out << "held-out objects and positions: reactive " << fixed(100.0 * held_out.reactive.rate(), 1) << " %, open loop "
+      << fixed(100.0 * held_out.open.rate(), 1) << " %, median force reduction "
+      << fixed(100.0 * median(held_out.reductions), 1) << " %, damaged " << held_out.reactive.damaged << "\n";
 
   // ---- rigidity ----
   const std::vector<DeformableObject> deformables = seed004Objects();
@@ -540,9 +617,9 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
   Json targets;
   targets.setBool("static", static_max <= kStaticTargetG);
   targets.setBool("pouring", pouring_max <= kPouringTargetG);
-  targets.setBool("grasp_success", static_cast<double>(reactive.successes) / reactive.trials >= kGraspSuccessTarget);
-  targets.setBool("force_reduction", median(reductions) >= kForceReductionTarget);
-  targets.setBool("no_damage", reactive.damaged == 0);
+  targets.setBool("grasp_success", set.reactive.rate() >= kGraspSuccessTarget);
+  targets.setBool("force_reduction", median(set.reductions) >= kForceReductionTarget);
+  targets.setBool("no_damage", set.reactive.damaged == 0);
   targets.setBool("classification", static_cast<double>(correct) / total >= kClassificationTarget);
   targets.setBool("orderings", bottle_order && foam_order);
   targets.setBool("servo", median(settling) <= kSettlingTarget);
@@ -550,8 +627,8 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
   json.setBool("quick", quick);
   json.set("seconds", clock.seconds());
   out << "rigidity accuracy " << fixed(100.0 * correct / total, 1) << " %, servo settling median " << fixed(median(settling), 2)
-      << " s, reactive success " << fixed(100.0 * reactive.successes / reactive.trials, 1) << " %, open loop "
-      << fixed(100.0 * open.successes / open.trials, 1) << " %\n";
+      << " s, reactive success " << fixed(100.0 * set.reactive.rate(), 1) << " %, open loop "
+      << fixed(100.0 * set.open.rate(), 1) << " %\n";
   if (args.has("--json")) writeJsonFile(args.get("--json"), json);
   out << json.dump() << '\n';
   return kExitOk;

@@ -185,6 +185,7 @@ ReactiveGraspCommand ReactiveGrasp::update(const ReactiveGraspInput& input) {
           }
           hold_since_ = -1.0;
           slip_frames_ = 0;
+          lift_base_ = input.arm_height;
         }
       }
       break;
@@ -206,7 +207,11 @@ ReactiveGraspCommand ReactiveGrasp::update(const ReactiveGraspInput& input) {
       const bool slip = slip_frames_ >= parameters_.slip_confirm;
       if (parameters_.slip_response == SlipResponse::ForceGrowth) {
         if (slip) {
-          if (!slipping_) ++slip_reactions_;
+          if (!slipping_) {
+            ++slip_reactions_;
+            lift_base_ = input.arm_height;
+            hold_since_ = -1.0;
+          }
           growLoad(elapsed);
         }
         slipping_ = slip;
@@ -233,7 +238,7 @@ ReactiveGraspCommand ReactiveGrasp::update(const ReactiveGraspInput& input) {
         break;
       }
       command.slip = slip;
-      if (input.arm_height < parameters_.lift_height) {
+      if (input.arm_height - lift_base_ < parameters_.lift_height) {
         command.arm_velocity = parameters_.lift_speed;
       } else {
         if (hold_since_ < 0.0) hold_since_ = input.time;

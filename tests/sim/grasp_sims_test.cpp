@@ -35,6 +35,20 @@ TEST(SdhHandSim, ASlipperyHeavyObjectIsNotLiftedWithALightGrip) {
   EXPECT_NE(r.outcome, GraspOutcome::Success);
 }
 
+TEST(SdhHandSim, AHeavyTallBoxThatSlidInTheHandIsStillLiftedTheFullHeight) {
+  // The bathroom cleaner (0.55 kg, 0.2 m tall) is too heavy for the first load reference: the pads
+  // slide along its faces, and the slip shows only once its top edge enters a distal matrix. Each
+  // slip reaction raises the reference; the lift then starts over, so the object ends up lifted
+  // by lift_height, not by what was left of the arm's travel.
+  const GraspObject box = byName("bathroom_cleaner");
+  SdhHandSim sim(SdhHandSimParameters{}, box, seed002Positions()[0], 7);
+  const GraspTrialResult r = sim.runReactive(ReactiveGraspParameters{});
+  EXPECT_GE(r.slip_reactions, 2);
+  EXPECT_EQ(r.outcome, GraspOutcome::Success) << toString(r.outcome);
+  EXPECT_GE(sim.objectHeight(), ReactiveGraspParameters{}.lift_height - 1e-3);
+  EXPECT_FALSE(r.damaged);
+}
+
 TEST(FingerProbeSim, RigidBlockHardlyMovesAndTheCartonStaysDented) {
   const auto objects = seed004Objects();
   auto find = [&](const std::string& name) {

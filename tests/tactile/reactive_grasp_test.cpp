@@ -126,6 +126,55 @@ TEST(ReactiveGrasp, ReloadMultipliesTheTargetAndRunsLoadAgain) {
   EXPECT_DOUBLE_EQ(grasp.loadForce(), 0.8 * 1.5);
 }
 
+TEST(ReactiveGrasp, AfterASlipReactionTheLiftStartsOverFromWhereTheSlipStruck) {
+  ReactiveGraspParameters p;  // lift 0.05 m at 0.05 m/s
+  ReactiveGrasp grasp(p);
+  double t = 0.0;
+  toLiftHold(grasp, t);
+  EXPECT_DOUBLE_EQ(grasp.liftBase(), 0.0);
+  // The arm has risen 0.03 m when the contacts are seen to slide (the pads slid along an object
+  // still standing on the table): load runs again with the raised reference.
+  ReactiveGraspCommand c;
+  for (int i = 0; i < 3; ++i) {
+    t += 0.01;
+    ReactiveGraspInput in = frame(t, {0, 0, 0, 0, 0, 0}, {});
+    for (auto& image : in.images) image.at(7, 2) = 2000;
+    in.arm_height = 0.03;
+    c = grasp.update(in);
+  }
+  ASSERT_EQ(c.phase, GraspPhase::Load);
+  // Load settles on the slid contacts, and lift/hold begins again at 0.03 m.
+  auto held = [&](double time, double height) {
+    ReactiveGraspInput in = frame(time, {0, 0, 0, 0, 0, 0}, {});
+    for (auto& image : in.images) image.at(7, 2) = 2000;
+    in.arm_height = height;
+    return in;
+  };
+  for (int i = 0; i < 40 && grasp.phase() != GraspPhase::LiftHold; ++i) grasp.update(held(t += 0.01, 0.03));
+  ASSERT_EQ(grasp.phase(), GraspPhase::LiftHold);
+  EXPECT_DOUBLE_EQ(grasp.liftBase(), 0.03);
+  // The first lift's 0.05 m is reached, but the lift goes on to 0.03 + 0.05 m.
+  EXPECT_GT(grasp.update(held(t += 0.01, 0.05)).arm_velocity, 0.0);
+  EXPECT_GT(grasp.update(held(t += 0.01, 0.0799)).arm_velocity, 0.0);
+  EXPECT_EQ(grasp.update(held(t += 0.01, 0.0801)).arm_velocity, 0.0);
+}
+
+TEST(ReactiveGrasp, ForceGrowthAlsoStartsTheLiftOverAtASlipOnset) {
+  ReactiveGraspParameters p;
+  p.slip_response = SlipResponse::ForceGrowth;
+  ReactiveGrasp grasp(p);
+  double t = 0.0;
+  toLiftHold(grasp, t);
+  for (int i = 0; i < 3; ++i) {
+    ReactiveGraspInput in = frame(t += 0.01, {0, 0, 0, 0, 0, 0}, {});
+    for (auto& image : in.images) image.at(7, 2) = 2000;
+    in.arm_height = 0.02 + 0.001 * i;
+    grasp.update(in);
+  }
+  EXPECT_EQ(grasp.slipReactions(), 1);
+  EXPECT_DOUBLE_EQ(grasp.liftBase(), 0.022);  // the frame on which the slip was confirmed
+}
+
 TEST(ReactiveGrasp, MisuseNamesTheArgument) {
   ReactiveGraspParameters p;
   p.contact_threshold = 5000;

@@ -87,7 +87,9 @@ struct ReactiveGraspParameters {
   double stall_motion = 0.005;
   /// Every joint stopped for this long ends load [s].
   double settle_time = 0.1;
-  /// Arm lifting speed [m/s] and height [m] of lift/hold.
+  /// Arm lifting speed [m/s] and height [m] of lift/hold. The height counts from where the latest
+  /// lift began: after a slip reaction the lift starts over (ours), since the pads may have slid
+  /// along an object that never left the support, and the travel before the slip lifted nothing.
   double lift_speed = 0.05;
   /// See lift_speed.
   double lift_height = 0.05;
@@ -155,6 +157,8 @@ public:
   double loadScale() const noexcept { return load_scale_; }
   /// Time the current phase began [s].
   double phaseStart() const noexcept { return phase_start_; }
+  /// Arm height where the current lift began [m] (0, or where the latest slip reaction struck).
+  double liftBase() const noexcept { return lift_base_; }
   /// The configuration.
   const ReactiveGraspParameters& parameters() const noexcept { return parameters_; }
 
@@ -184,6 +188,7 @@ private:
   double stopped_since_ = -1.0;
   std::array<std::optional<std::pair<double, double>>, kPhalanges> lift_centroid_;
   double hold_since_ = -1.0;
+  double lift_base_ = 0.0;
   int slip_frames_ = 0;
   double place_reference_load_ = 0.0;
 };
