@@ -33,10 +33,16 @@ const char* toString(GraspOutcome outcome) {
 }
 
 SdhHandSim::SdhHandSim(SdhHandSimParameters parameters, GraspObject object, GraspPosition position, std::uint64_t seed)
-    : parameters_(parameters), object_(std::move(object)), position_(position), random_(seed) {
+    : parameters_(parameters),
+      object_(std::move(object)),
+      position_(position),
+      random_(seed),
+      effort_random_(seed ^ 0x6566666f7274ULL) {
   require(object_.width > 0.0 && object_.width < parameters_.aperture, "object", "must fit in the open hand");
   require(object_.mass > 0.0 && object_.stiffness > 0.0 && object_.friction > 0.0, "object",
           "needs positive mass, stiffness and friction");
+  require(std::isfinite(parameters_.effort_noise) && parameters_.effort_noise >= 0.0, "effort_noise",
+          "must be finite and non-negative");
   position_.across += 0.003 * (2.0 * random_.uniform() - 1.0);
   position_.along += 0.003 * (2.0 * random_.uniform() - 1.0);
   object_.friction *= 1.0 + 0.1 * (2.0 * random_.uniform() - 1.0);
@@ -211,6 +217,7 @@ ReactiveGraspInput SdhHandSim::step(const std::array<double, kPhalanges>& joint_
     input.images[n] = render(i);
     input.joints[n] = q_[n];
     input.at_limit[n] = q_[n] >= p.joint_limit - 1e-9;
+    input.joint_effort[n] = p.report_effort ? normal_[n] + p.effort_noise * effort_random_.normal() : kNoEffort;
   }
   input.arm_height = arm_height_;
   input.wrist_load = object_height_ > 0.0 ? object_.mass * kGravity : 0.0;

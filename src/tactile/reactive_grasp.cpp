@@ -52,6 +52,8 @@ ReactiveGrasp::ReactiveGrasp(ReactiveGraspParameters parameters)
               parameters_.max_load_force >= parameters_.load_force,
           "load_force", "forces must be positive with max_load_force >= load_force");
   require(parameters_.load_travel > 0.0, "load_travel", "must be positive");
+  require(std::isfinite(parameters_.effort_margin) && parameters_.effort_margin >= 0.0, "effort_margin",
+          "must be finite and non-negative");
   require(std::isfinite(parameters_.slip_growth_per_ms) && parameters_.slip_growth_per_ms > 0.0, "slip_growth_per_ms",
           "must be positive and finite");
   load_threshold_ = parameters_.load_threshold;
@@ -105,6 +107,9 @@ void ReactiveGrasp::bangBang(const ReactiveGraspInput& input, int threshold, dou
       const auto region = strongestRegion(input.images[k], 0);
       reached = region && region->force >= force;
     }
+    // A contact on an uncovered pad end, or one too faint for the matrix, shows in the motor (ours).
+    if (!reached && force > 0.0 && std::isfinite(input.joint_effort[k]))
+      reached = input.joint_effort[k] >= force + parameters_.effort_margin;
     over[k] = reached;
   }
   all_stopped = true;
@@ -130,6 +135,7 @@ void ReactiveGrasp::bangBang(const ReactiveGraspInput& input, int threshold, dou
 ReactiveGraspCommand ReactiveGrasp::update(const ReactiveGraspInput& input) {
   require(std::isfinite(input.time), "time", "must be finite");
   for (int i = 0; i < kPhalanges; ++i) require(std::isfinite(input.joints[static_cast<std::size_t>(i)]), "joints", "must be finite");
+  for (double e : input.joint_effort) require(!std::isinf(e), "joint_effort", "must be finite, or NaN where not reported");
   if (!started_) {
     started_ = true;
     last_tick_time_ = input.time;

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace decant {
 namespace {
 
@@ -47,6 +49,48 @@ TEST(SdhHandSim, AHeavyTallBoxThatSlidInTheHandIsStillLiftedTheFullHeight) {
   EXPECT_EQ(r.outcome, GraspOutcome::Success) << toString(r.outcome);
   EXPECT_GE(sim.objectHeight(), ReactiveGraspParameters{}.lift_height - 1e-3);
   EXPECT_FALSE(r.damaged);
+}
+
+TEST(SdhHandSim, TheMotorForceStopsAPhalanxPressingOnItsUncoveredPadEnd) {
+  // A stiffer, larger small ball held high: the thumb's distal pad meets it on the 8 mm its matrix
+  // does not cover. Without a motor force the phalanx closes blind until the matrix sees the patch's
+  // edge, and load presses further: the ball is marked (over 6 N on one phalanx).
+  GraspObject ball = byName("small_ball");
+  ball.stiffness = 1080.0;
+  ball.width = 0.065;
+  const GraspPosition high{-0.0017, 0.0134};
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    SdhHandSimParameters blind;
+    blind.report_effort = false;
+    SdhHandSim without(blind, ball, high, seed);
+    const GraspTrialResult b = without.runReactive(ReactiveGraspParameters{});
+    EXPECT_TRUE(b.damaged) << seed;
+    SdhHandSim with(SdhHandSimParameters{}, ball, high, seed);
+    const GraspTrialResult r = with.runReactive(ReactiveGraspParameters{});
+    EXPECT_FALSE(r.damaged) << seed;
+    EXPECT_LT(r.peak_phalanx_force, 0.5 * ball.damage_force) << seed;
+    EXPECT_EQ(r.outcome, GraspOutcome::Success) << seed;
+  }
+}
+
+TEST(SdhHandSim, MotorForceIsTheTrueNormalForcePlusItsNoiseOrNaNWhenNotReported) {
+  const GraspObject can = byName("soda_can_full");
+  SdhHandSim sim(SdhHandSimParameters{}, can, seed002Positions()[1], 3);
+  std::array<double, kPhalanges> close{};
+  close.fill(0.4);
+  ReactiveGraspInput in;
+  for (int i = 0; i < 400; ++i) in = sim.step(close, 0.0);  // closed on the can, open loop
+  double squared = 0.0;
+  for (int i = 0; i < kPhalanges; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    EXPECT_GT(sim.normalForces()[k], 0.5) << i;  // every phalanx presses on the can
+    squared += std::pow(in.joint_effort[k] - sim.normalForces()[k], 2);
+  }
+  EXPECT_LT(std::sqrt(squared / kPhalanges), 4.0 * SdhHandSimParameters{}.effort_noise);
+  SdhHandSimParameters none;
+  none.report_effort = false;
+  SdhHandSim quiet(none, can, seed002Positions()[1], 3);
+  for (double e : quiet.step(close, 0.0).joint_effort) EXPECT_TRUE(std::isnan(e));
 }
 
 TEST(FingerProbeSim, RigidBlockHardlyMovesAndTheCartonStaysDented) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace decant {
 namespace {
@@ -175,6 +176,25 @@ TEST(ReactiveGrasp, ForceGrowthAlsoStartsTheLiftOverAtASlipOnset) {
   EXPECT_DOUBLE_EQ(grasp.liftBase(), 0.022);  // the frame on which the slip was confirmed
 }
 
+TEST(ReactiveGrasp, AMotorForceStopsAPhalanxItsMatrixCannotSeeAndNaNMeansNotReported) {
+  ReactiveGrasp grasp;  // contact_force 0.3 N + effort_margin 1.0 N
+  std::array<double, kPhalanges> q{};
+  ReactiveGraspInput in = frame(0.01, {0, 0, 0, 0, 0, 0}, q);
+  in.joint_effort = {1.31, 0.0, 1.29, 0.0, kNoEffort, 0.0};  // no matrix sees anything
+  const ReactiveGraspCommand c = grasp.update(in);
+  EXPECT_EQ(c.joint_velocity[0], 0.0);  // the thumb's proximal presses 1.31 N on a blind spot
+  EXPECT_GT(c.joint_velocity[2], 0.0);  // 1.29 N: within the margin
+  EXPECT_GT(c.joint_velocity[4], 0.0);  // not reported: the matrix alone decides
+  ReactiveGraspInput bad = frame(0.02, {0, 0, 0, 0, 0, 0}, q);
+  bad.joint_effort[1] = std::numeric_limits<double>::infinity();
+  try {
+    grasp.update(bad);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), "joint_effort");
+  }
+}
+
 TEST(ReactiveGrasp, MisuseNamesTheArgument) {
   ReactiveGraspParameters p;
   p.contact_threshold = 5000;
@@ -183,6 +203,14 @@ TEST(ReactiveGrasp, MisuseNamesTheArgument) {
     FAIL();
   } catch (const InvalidArgument& e) {
     EXPECT_EQ(e.argument(), "contact_threshold");
+  }
+  ReactiveGraspParameters m;
+  m.effort_margin = -0.1;
+  try {
+    ReactiveGrasp grasp(m);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), "effort_margin");
   }
   ReactiveGraspParameters g;
   g.slip_growth_per_ms = -0.001;

@@ -48,6 +48,12 @@ struct SdhHandSimParameters {
   double frame_period = 0.01;
   /// Peak acceleration of the arm during the lift and transport [m/s^2].
   double lift_acceleration = 1.0;
+  /// Noise of the pad force each phalanx's motor current gives (ReactiveGraspInput::joint_effort)
+  /// [N, one standard deviation]. Ours: current-based force estimates on small hand motors resolve a
+  /// few tenths of a newton; gear friction is taken as calibrated out.
+  double effort_noise = 0.25;
+  /// When false the hand reports no motor force (joint_effort NaN), as a hand without current sensing.
+  bool report_effort = true;
 };
 
 /// A grasp position of seed 002 Fig. 7b: offset of the object's centre towards the fingers (+) or
@@ -118,6 +124,7 @@ private:
   GraspObject object_;
   GraspPosition position_;
   RandomStream random_;
+  RandomStream effort_random_;  // its own stream: the tactile noise is the same with or without it
   double time_ = 0.0;
   std::array<double, kPhalanges> q_{};
   std::array<double, kPhalanges> normal_{};

@@ -3,7 +3,8 @@
 // matrix per phalanx: make_contact (proximal, then distal), load, lift/hold, place (a force monitor
 // on the arm detects the support surface), unload. Each phalanx runs the bang-bang pressure loop of
 // seed 002 Fig. 4: joint velocity = v while the highest tactel is below P_ref, else 0. Additions of
-// ours (seed 002 §5 lists them as future work): a stalled joint counts as stopped, and a slip seen
+// ours (seed 002 §5 lists them as future work): a stalled joint counts as stopped, a pad force read
+// from the motor stops a phalanx whose contact the matrix cannot see, and a slip seen
 // as a shift of the strongest region's centroid during lift/hold raises the load reference (by
 // re-running load, or continuously with the PR2 gripper controller's rule of REFERENCE §4).
 
@@ -11,12 +12,15 @@
 #include "decant/tactile/tactile_image.hpp"
 
 #include <array>
+#include <limits>
 #include <optional>
 
 namespace decant {
 
 /// Phalanges of the hand: finger f's proximal is 2f, its distal 2f + 1 (thumb is finger 0).
 inline constexpr int kPhalanges = 6;
+/// ReactiveGraspInput::joint_effort of a hand that reports no motor force.
+inline constexpr double kNoEffort = std::numeric_limits<double>::quiet_NaN();
 
 /// Phases of seed 002 Fig. 3.
 enum class GraspPhase {
@@ -52,6 +56,11 @@ struct ReactiveGraspParameters {
   int contact_threshold = 50;
   /// make_contact also stops a phalanx whose strongest region carries this force [N].
   double contact_force = 0.3;
+  /// Ours (seed 002 §5 asks for contacts the matrices cannot see): where the hand reports a pad
+  /// force from its motor (ReactiveGraspInput::joint_effort), a phalanx also stops once that force
+  /// exceeds the phase's region-force reference (contact_force, load_force) by this margin [N]:
+  /// four standard deviations of the simulated motor estimate, so noise alone does not stop it.
+  double effort_margin = 1.0;
   /// Which quantity load regulates.
   LoadMeasure load_measure = LoadMeasure::RegionForce;
   /// P_ref of load for PeakPressure [counts] (~37 kPa).
@@ -118,6 +127,9 @@ struct ReactiveGraspInput {
   std::array<double, kPhalanges> joints{};
   /// True where a joint is at its closing limit.
   std::array<bool, kPhalanges> at_limit{};
+  /// Normal force on each phalanx's pad estimated from its motor current [N], phalanx order; NaN
+  /// where the hand reports none (then only the matrices, stalls and limits stop a phalanx).
+  std::array<double, kPhalanges> joint_effort{kNoEffort, kNoEffort, kNoEffort, kNoEffort, kNoEffort, kNoEffort};
   /// Vertical load on the wrist force sensor [N] (the arm's force monitor).
   double wrist_load = 0.0;
   /// Arm height above the start of the lift [m].
