@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace decant {
 namespace {
@@ -195,31 +196,29 @@ TEST(ReactiveGrasp, AMotorForceStopsAPhalanxItsMatrixCannotSeeAndNaNMeansNotRepo
   }
 }
 
+// The argument ReactiveGrasp's constructor names when it refuses `parameters` ("" if it accepts them).
+std::string refusedArgument(const ReactiveGraspParameters& parameters) {
+  try {
+    ReactiveGrasp grasp(parameters);
+  } catch (const InvalidArgument& e) {
+    return e.argument();
+  }
+  return "";
+}
+
 TEST(ReactiveGrasp, MisuseNamesTheArgument) {
   ReactiveGraspParameters p;
+  EXPECT_EQ(refusedArgument(p), "");
   p.contact_threshold = 5000;
-  try {
-    ReactiveGrasp grasp(p);
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_EQ(e.argument(), "contact_threshold");
-  }
+  EXPECT_EQ(refusedArgument(p), "contact_threshold");
   ReactiveGraspParameters m;
   m.effort_margin = -0.1;
-  try {
-    ReactiveGrasp grasp(m);
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_EQ(e.argument(), "effort_margin");
-  }
+  EXPECT_EQ(refusedArgument(m), "effort_margin");
+  m.effort_margin = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(refusedArgument(m), "effort_margin");
   ReactiveGraspParameters g;
   g.slip_growth_per_ms = -0.001;
-  try {
-    ReactiveGrasp grasp(g);
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_EQ(e.argument(), "slip_growth_per_ms");
-  }
+  EXPECT_EQ(refusedArgument(g), "slip_growth_per_ms");
 }
 
 }  // namespace
