@@ -1,10 +1,10 @@
 #include "bench_common.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/json.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <numeric>
@@ -83,26 +83,12 @@ double mean(const std::vector<double>& values) {
   return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
 }
 
+
 namespace {
-std::string quote(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buffer[8];
-          std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-          out += buffer;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
+std::string jsonString(const std::string& text) {
+  std::string out;
+  appendJsonString(out, text);
+  return out;
 }
 }  // namespace
 
@@ -125,7 +111,7 @@ Json& Json::set(const std::string& key, double value) {
 }
 
 Json& Json::set(const std::string& key, long long value) { return raw(key, std::to_string(value)); }
-Json& Json::set(const std::string& key, const std::string& value) { return raw(key, quote(value)); }
+Json& Json::set(const std::string& key, const std::string& value) { return raw(key, jsonString(value)); }
 Json& Json::setBool(const std::string& key, bool value) { return raw(key, value ? "true" : "false"); }
 Json& Json::set(const std::string& key, const Json& value) { return raw(key, value.dump()); }
 
@@ -144,7 +130,7 @@ Json& Json::set(const std::string& key, const std::vector<double>& values) {
 std::string Json::dump() const {
   std::string text = "{";
   for (std::size_t i = 0; i < fields_.size(); ++i)
-    text += (i ? ", " : "") + quote(fields_[i].first) + ": " + fields_[i].second;
+    text += (i ? ", " : "") + jsonString(fields_[i].first) + ": " + fields_[i].second;
   return text + "}";
 }
 

@@ -8,7 +8,6 @@ decant_layer(learners
     poisoning.cpp
     experience_store.cpp
     feature_index.cpp
-    json_text.cpp
     optimizer_stack.cpp
     synthetic_problem.cpp
   PUBLIC_DEPS decant::core Eigen3::Eigen

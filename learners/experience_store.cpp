@@ -28,9 +28,9 @@
 #include "decant/learners/experience_store.hpp"
 
 #include "feature_index.hpp"
-#include "json_text.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/json.hpp"
 #include "decant/core/logging.hpp"
 
 #include <sqlite3.h>
@@ -439,42 +439,41 @@ std::string toJsonLine(const Experience& e) {
     line += '[';
     for (Eigen::Index i = 0; i < v.size(); ++i) {
       if (i) line += ',';
-      detail::appendJsonNumber(line, v[i]);
+      appendJsonNumber(line, v[i]);
     }
     line += ']';
   };
   line += "{\"id\":" + std::to_string(e.id) + ",\"planner\":";
-  detail::appendJsonString(line, e.planner);
+  appendJsonString(line, e.planner);
   line += std::string(",\"poison\":") + (e.poison ? "true" : "false") + ",\"features\":";
   vector(e.features);
   line += ",\"situation_json\":";
-  detail::appendJsonString(line, e.situation_json);
+  appendJsonString(line, e.situation_json);
   line += ",\"parameters\":";
   vector(e.parameters);
   line += ",\"score\":";
-  detail::appendJsonNumber(line, e.score);
+  appendJsonNumber(line, e.score);
   line += ",\"outcome\":";
-  detail::appendJsonString(line, e.outcome);
+  appendJsonString(line, e.outcome);
   line += ",\"assessments\":[";
   for (std::size_t i = 0; i < e.assessments.size(); ++i) {
     if (i) line += ',';
     line += "{\"stage\":";
-    detail::appendJsonString(line, e.assessments[i].stage);
+    appendJsonString(line, e.assessments[i].stage);
     line += ",\"reason\":";
-    detail::appendJsonString(line, e.assessments[i].reason);
+    appendJsonString(line, e.assessments[i].reason);
     line += std::string(",\"bad\":") + (e.assessments[i].bad ? "true" : "false") + "}";
   }
   line += "],\"robot\":";
-  detail::appendJsonString(line, e.robot);
+  appendJsonString(line, e.robot);
   line += ",\"container\":";
-  detail::appendJsonString(line, e.container);
+  appendJsonString(line, e.container);
   line += ",\"time\":";
-  detail::appendJsonNumber(line, e.time);
+  appendJsonNumber(line, e.time);
   line += '}';
   return line;
 }
 
-using detail::JsonValue;
 
 /// The field key of object o of the given kind; nullptr if absent and optional; throws Error otherwise.
 const JsonValue* field(const JsonValue& o, const char* key, JsonValue::Kind kind, bool required) {
@@ -484,8 +483,8 @@ const JsonValue* field(const JsonValue& o, const char* key, JsonValue::Kind kind
     return nullptr;
   }
   if (value->kind != kind)
-    throw Error(std::string("field '") + key + "' must be " + detail::describe(kind) + ", not " +
-                detail::describe(value->kind));
+    throw Error(std::string("field '") + key + "' must be " + jsonKindName(kind) + ", not " +
+                jsonKindName(value->kind));
   return value;
 }
 
@@ -502,7 +501,7 @@ Eigen::VectorXd vectorField(const JsonValue& o, const char* key) {
 
 /// An experience from one exported line (its id is not kept: the store assigns new ones).
 Experience fromJsonLine(const std::string& line) {
-  const JsonValue o = detail::parseJson(line);
+  const JsonValue o = parseJson(line);
   if (o.kind != JsonValue::Kind::Object) throw Error("expected a JSON object");
   Experience e;
   e.planner = field(o, "planner", JsonValue::Kind::String, true)->text;

@@ -1,7 +1,7 @@
 #include "decant/learners/skill_selection.hpp"
 
 #include "decant/core/error.hpp"
-#include "json_text.hpp"
+#include "decant/core/json.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,7 +17,6 @@ constexpr int kJsonVersion = 1;
 // Initial means of flow control's [tipping, shaking A, shaking B], REFERENCE §2.
 constexpr double kFlowControlInitialMeans[] = {1.0, 0.5, 0.5};
 
-using detail::JsonValue;
 
 [[noreturn]] void fail(const std::string& what) { throw Error("skill selection JSON: " + what); }
 
@@ -31,13 +30,13 @@ void appendArray(std::string& out, const std::vector<T>& values, Append append) 
   out += ']';
 }
 
-void appendString(std::string& out, const std::string& text) { detail::appendJsonString(out, text); }
-void appendNumber(std::string& out, double value) { detail::appendJsonNumber(out, value); }
+void appendString(std::string& out, const std::string& text) { appendJsonString(out, text); }
+void appendNumber(std::string& out, double value) { appendJsonNumber(out, value); }
 
 const JsonValue& member(const JsonValue& object, const char* key, JsonValue::Kind kind) {
   for (const auto& [name, value] : object.fields) {
     if (name != key) continue;
-    if (value.kind != kind) fail(std::string("\"") + key + "\" must be " + detail::describe(kind) + ", not " + detail::describe(value.kind));
+    if (value.kind != kind) fail(std::string("\"") + key + "\" must be " + jsonKindName(kind) + ", not " + jsonKindName(value.kind));
     return value;
   }
   fail(std::string("missing \"") + key + "\"");
@@ -48,7 +47,7 @@ double numberMember(const JsonValue& object, const char* key) { return member(ob
 std::vector<double> numberArray(const JsonValue& object, const char* key) {
   std::vector<double> out;
   for (const JsonValue& item : member(object, key, JsonValue::Kind::Array).items) {
-    if (item.kind != JsonValue::Kind::Number) fail(std::string("\"") + key + "\" must hold numbers, not " + detail::describe(item.kind));
+    if (item.kind != JsonValue::Kind::Number) fail(std::string("\"") + key + "\" must hold numbers, not " + jsonKindName(item.kind));
     out.push_back(item.number);
   }
   return out;
@@ -174,17 +173,17 @@ std::string SkillSelector::toJson() const {
 SkillSelector SkillSelector::fromJson(const std::string& json) {
   JsonValue root;
   try {
-    root = detail::parseJson(json);
+    root = parseJson(json);
   } catch (const Error& e) {
     fail(e.what());
   }
-  if (root.kind != JsonValue::Kind::Object) fail(std::string("the state must be an object, not ") + detail::describe(root.kind));
+  if (root.kind != JsonValue::Kind::Object) fail(std::string("the state must be an object, not ") + jsonKindName(root.kind));
   const double version = numberMember(root, "version");
   if (version != kJsonVersion) fail("unsupported \"version\" " + std::to_string(version));
 
   SkillSelector s;
   for (const JsonValue& item : member(root, "names", JsonValue::Kind::Array).items) {
-    if (item.kind != JsonValue::Kind::String) fail(std::string("\"names\" must hold strings, not ") + detail::describe(item.kind));
+    if (item.kind != JsonValue::Kind::String) fail(std::string("\"names\" must hold strings, not ") + jsonKindName(item.kind));
     s.names_.push_back(item.text);
   }
   s.means_ = numberArray(root, "means");

@@ -1,6 +1,7 @@
 decant_layer(core
   SOURCES
     error.cpp
+    json.cpp
     logging.cpp
     pose.cpp
     random.cpp

@@ -1,10 +1,9 @@
 #include "decant/skills/trace.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/json.hpp"
 
-#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <unordered_map>
 
 namespace decant {
@@ -14,42 +13,6 @@ namespace {
 void requireIndex(std::size_t index, std::size_t size) {
   require(index < size, "index",
           "no trace entry " + std::to_string(index) + " (the trace has " + std::to_string(size) + ")");
-}
-
-// A JSON string literal of `text`: quotes, backslashes and control characters escaped (RFC 8259 §7).
-void appendJsonString(std::string& out, const std::string& text) {
-  out += '"';
-  for (const char c : text) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buffer[8];
-          std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-          out += buffer;
-        } else {
-          out += c;
-        }
-    }
-  }
-  out += '"';
-}
-
-// The shortest text that reads back as the same double; null for NaN and infinities (not JSON numbers).
-void appendJsonNumber(std::string& out, double value) {
-  if (!std::isfinite(value)) {
-    out += "null";
-    return;
-  }
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, result.ptr);
 }
 
 std::string key(const TraceEntry& entry) { return entry.machine + "/" + entry.state; }
@@ -137,15 +100,15 @@ std::string Trace::toJson() const {
     out += ", \"state\": ";
     appendJsonString(out, entry.state);
     out += ", \"enter\": ";
-    appendJsonNumber(out, entry.enter_time);
+    appendJsonNumberOrNull(out, entry.enter_time);
     out += ", \"exit\": ";
-    appendJsonNumber(out, entry.exit_time);
+    appendJsonNumberOrNull(out, entry.exit_time);
     out += ", \"outcome\": ";
     appendJsonString(out, entry.outcome);
     out += ", \"failed\": ";
     out += entry.failed ? "true" : "false";
     out += ", \"plan_ms\": ";
-    appendJsonNumber(out, entry.plan_ms);
+    appendJsonNumberOrNull(out, entry.plan_ms);
     out += ", \"evaluations\": ";
     out += std::to_string(entry.evaluations);
     out += "}";

@@ -4,6 +4,7 @@
 #include "decant/skills/trace.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/json.hpp"
 #include "decant/core/units.hpp"
 
 #include <gtest/gtest.h>
@@ -76,161 +77,12 @@ InvalidArgument invalidArgumentOf(F&& f) {
   return InvalidArgument("(none)", "no InvalidArgument thrown");
 }
 
-// ---- A strict little JSON reader (RFC 8259) to check toJson() ---------------------------------
-
-struct Json {
-  enum class Kind { Null, Bool, Number, String, Array, Object } kind = Kind::Null;
-  bool boolean = false;
-  double number = 0.0;
-  std::string text;
-  std::vector<Json> items;
-  std::vector<std::pair<std::string, Json>> members;
-  const Json& at(const std::string& key) const {
-    for (const auto& m : members)
-      if (m.first == key) return m.second;
-    throw std::runtime_error("no member " + key);
-  }
-};
-
-class JsonReader {
-public:
-  explicit JsonReader(const std::string& text) : s_(text) {}
-  Json document() {
-    Json v = value();
-    space();
-    if (i_ != s_.size()) fail("text after the value");
-    return v;
-  }
-
-private:
-  [[noreturn]] void fail(const std::string& what) const {
-    throw std::runtime_error("invalid JSON at " + std::to_string(i_) + ": " + what);
-  }
-  void space() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\r' || s_[i_] == '\t')) ++i_;
-  }
-  bool take(char c) {
-    space();
-    if (i_ < s_.size() && s_[i_] == c) {
-      ++i_;
-      return true;
-    }
-    return false;
-  }
-  void expect(char c) {
-    if (!take(c)) fail(std::string("expected '") + c + "'");
-  }
-  bool literal(const char* word) {
-    const std::string w(word);
-    if (s_.compare(i_, w.size(), w) != 0) return false;
-    i_ += w.size();
-    return true;
-  }
-  Json value() {
-    space();
-    if (i_ >= s_.size()) fail("unexpected end");
-    Json v;
-    const char c = s_[i_];
-    if (c == '{') {
-      ++i_;
-      v.kind = Json::Kind::Object;
-      if (take('}')) return v;
-      do {
-        space();
-        std::string key = string();
-        expect(':');
-        v.members.emplace_back(std::move(key), value());
-      } while (take(','));
-      expect('}');
-    } else if (c == '[') {
-      ++i_;
-      v.kind = Json::Kind::Array;
-      if (take(']')) return v;
-      do v.items.push_back(value());
-      while (take(','));
-      expect(']');
-    } else if (c == '"') {
-      v.kind = Json::Kind::String;
-      v.text = string();
-    } else if (literal("true") || literal("false")) {
-      v.kind = Json::Kind::Bool;
-      v.boolean = s_[i_ - 1] == 'e' && s_[i_ - 2] == 'u';
-    } else if (literal("null")) {
-      v.kind = Json::Kind::Null;
-    } else {
-      v.kind = Json::Kind::Number;
-      v.number = number();
-    }
-    return v;
-  }
-  std::string string() {
-    if (i_ >= s_.size() || s_[i_] != '"') fail("expected a string");
-    ++i_;
-    std::string out;
-    while (true) {
-      if (i_ >= s_.size()) fail("unterminated string");
-      const char c = s_[i_++];
-      if (c == '"') return out;
-      if (static_cast<unsigned char>(c) < 0x20) fail("raw control character in a string");
-      if (c != '\\') {
-        out += c;
-        continue;
-      }
-      if (i_ >= s_.size()) fail("unterminated escape");
-      const char e = s_[i_++];
-      switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
-        case 'u': {
-          if (i_ + 4 > s_.size()) fail("short \\u escape");
-          unsigned code = 0;
-          for (int k = 0; k < 4; ++k) {
-            const char h = s_[i_++];
-            code <<= 4;
-            if (h >= '0' && h <= '9') code |= static_cast<unsigned>(h - '0');
-            else if (h >= 'a' && h <= 'f') code |= static_cast<unsigned>(h - 'a' + 10);
-            else if (h >= 'A' && h <= 'F') code |= static_cast<unsigned>(h - 'A' + 10);
-            else fail("bad hex digit");
-          }
-          if (code >= 0x80) fail("only ASCII \\u escapes are expected here");
-          out += static_cast<char>(code);
-          break;
-        }
-        default: fail("bad escape");
-      }
-    }
-  }
-  double number() {
-    const std::size_t begin = i_;
-    auto digits = [&] {
-      const std::size_t from = i_;
-      while (i_ < s_.size() && s_[i_] >= '0' && s_[i_] <= '9') ++i_;
-      return i_ - from;
-    };
-    if (i_ < s_.size() && s_[i_] == '-') ++i_;
-    if (i_ < s_.size() && s_[i_] == '0') ++i_;
-    else if (digits() == 0) fail("expected a number");
-    if (i_ < s_.size() && s_[i_] == '.') {
-      ++i_;
-      if (digits() == 0) fail("digits after '.'");
-    }
-    if (i_ < s_.size() && (s_[i_] == 'e' || s_[i_] == 'E')) {
-      ++i_;
-      if (i_ < s_.size() && (s_[i_] == '+' || s_[i_] == '-')) ++i_;
-      if (digits() == 0) fail("digits in the exponent");
-    }
-    return std::strtod(s_.substr(begin, i_ - begin).c_str(), nullptr);
-  }
-
-  const std::string& s_;
-  std::size_t i_ = 0;
-};
+// The member `key` of a parsed object; throws when it is absent.
+const JsonValue& at(const JsonValue& object, const std::string& key) {
+  const JsonValue* value = object.find(key);
+  if (!value) throw std::runtime_error("no member " + key);
+  return *value;
+}
 
 // ---- Sequences, times and the pair semantics ---------------------------------------------------
 
@@ -740,27 +592,26 @@ TEST(Trace, ToJsonIsValidJsonWithEscapedStrings) {
   trace.addPlanning(a, 1.0 / 3.0, 7);
   trace.close(a, 0.30000000000000004, tricky, true);
   trace.open("pouring", "Post \"Proc\"", 2.5);  // still open: exit -1
-  const Json doc = JsonReader(trace.toJson()).document();
-  ASSERT_EQ(doc.kind, Json::Kind::Array);
+  const JsonValue doc = parseJson(trace.toJson());  // strict RFC 8259 (decant/core/json.hpp)
+  ASSERT_EQ(doc.kind, JsonValue::Kind::Array);
   ASSERT_EQ(doc.items.size(), 2u);
-  const Json& first = doc.items[0];
-  EXPECT_EQ(first.members.size(), 8u);
-  EXPECT_EQ(first.at("machine").text, "pouring/flow ctrl");
-  EXPECT_EQ(first.at("state").text, "Pour");
-  EXPECT_EQ(first.at("outcome").text, tricky);
-  EXPECT_EQ(first.at("enter").number, 0.1);                   // shortest digits read back exactly
-  EXPECT_EQ(first.at("exit").number, 0.30000000000000004);
-  EXPECT_EQ(first.at("plan_ms").number, 1.0 / 3.0);
-  EXPECT_EQ(first.at("evaluations").number, 7.0);
-  EXPECT_EQ(first.at("failed").kind, Json::Kind::Bool);
-  EXPECT_TRUE(first.at("failed").boolean);
-  const Json& second = doc.items[1];
-  EXPECT_EQ(second.at("state").text, "Post \"Proc\"");
-  EXPECT_EQ(second.at("exit").number, -1.0);
-  EXPECT_FALSE(second.at("failed").boolean);
-  EXPECT_EQ(second.at("outcome").text, "");
-  EXPECT_EQ(JsonReader(Trace().toJson()).document().items.size(), 0u);
-  EXPECT_THROW(JsonReader("[{\"a\": \"x\ty\"}]").document(), std::runtime_error);  // the reader is strict
+  const JsonValue& first = doc.items[0];
+  EXPECT_EQ(first.fields.size(), 8u);
+  EXPECT_EQ(at(first, "machine").text, "pouring/flow ctrl");
+  EXPECT_EQ(at(first, "state").text, "Pour");
+  EXPECT_EQ(at(first, "outcome").text, tricky);
+  EXPECT_EQ(at(first, "enter").number, 0.1);                   // shortest digits read back exactly
+  EXPECT_EQ(at(first, "exit").number, 0.30000000000000004);
+  EXPECT_EQ(at(first, "plan_ms").number, 1.0 / 3.0);
+  EXPECT_EQ(at(first, "evaluations").number, 7.0);
+  EXPECT_EQ(at(first, "failed").kind, JsonValue::Kind::Bool);
+  EXPECT_TRUE(at(first, "failed").boolean);
+  const JsonValue& second = doc.items[1];
+  EXPECT_EQ(at(second, "state").text, "Post \"Proc\"");
+  EXPECT_EQ(at(second, "exit").number, -1.0);
+  EXPECT_FALSE(at(second, "failed").boolean);
+  EXPECT_EQ(at(second, "outcome").text, "");
+  EXPECT_EQ(parseJson(Trace().toJson()).items.size(), 0u);
 }
 
 // ---- Seed 001 Fig. 7: the tipping machine ------------------------------------------------------

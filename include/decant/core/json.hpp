@@ -1,7 +1,7 @@
 #pragma once
-// Private to the learners layer: just enough JSON for the experience store's JSON lines (issue 4:
-// "export and import as JSON lines"). Numbers are written in the shortest form that reads back to
-// the same double (std::to_chars), so vectors round-trip bit for bit; reading is strict RFC 8259.
+// Just enough JSON for decant's own documents: the experience store's JSON lines, the learners'
+// persisted state and the skills' traces. Numbers are written in the shortest form that reads back
+// to the same double (std::to_chars), so vectors round-trip bit for bit; reading is strict RFC 8259.
 
 #include <cstddef>
 #include <string>
@@ -9,12 +9,15 @@
 #include <utility>
 #include <vector>
 
-namespace decant::detail {
+namespace decant {
 
 /// Appends value as a JSON string literal (quoted, escaped) to out.
 void appendJsonString(std::string& out, std::string_view value);
-/// Appends a finite double in its shortest exact form to out.
+/// Appends a finite double in its shortest exact form to out; throws InvalidArgument("value") for
+/// NaN and infinities, which JSON cannot express.
 void appendJsonNumber(std::string& out, double value);
+/// Appends value as appendJsonNumber does, or null when it is NaN or infinite.
+void appendJsonNumberOrNull(std::string& out, double value);
 
 struct JsonField;
 
@@ -43,9 +46,9 @@ struct JsonField {
 };
 
 /// Name of a kind for messages ("a string", "an array", ...).
-const char* describe(JsonValue::Kind kind);
+const char* jsonKindName(JsonValue::Kind kind);
 
 /// Parses one complete JSON document; throws decant::Error("column N: ...") when malformed.
 JsonValue parseJson(std::string_view text);
 
-}  // namespace decant::detail
+}  // namespace decant

@@ -1,4 +1,4 @@
-#include "json_text.hpp"
+#include "decant/core/json.hpp"
 
 #include "decant/core/error.hpp"
 
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <system_error>
 
-namespace decant::detail {
+namespace decant {
 
 namespace {
 
@@ -248,6 +248,11 @@ void appendJsonNumber(std::string& out, double value) {
   out.append(buffer, end);
 }
 
+void appendJsonNumberOrNull(std::string& out, double value) {
+  if (std::isfinite(value)) appendJsonNumber(out, value);
+  else out += "null";
+}
+
 const JsonValue* JsonValue::find(std::string_view key) const {
   const JsonValue* found = nullptr;
   for (const auto& [name, value] : fields)
@@ -255,7 +260,7 @@ const JsonValue* JsonValue::find(std::string_view key) const {
   return found;
 }
 
-const char* describe(JsonValue::Kind kind) {
+const char* jsonKindName(JsonValue::Kind kind) {
   switch (kind) {
     case JsonValue::Kind::Null: return "null";
     case JsonValue::Kind::Bool: return "a boolean";
@@ -269,4 +274,4 @@ const char* describe(JsonValue::Kind kind) {
 
 JsonValue parseJson(std::string_view text) { return Parser(text).document(); }
 
-}  // namespace decant::detail
+}  // namespace decant
