@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -258,8 +259,26 @@ Point mainDirection(const Polygon& polygon, const Point& centre) {
   return direction;
 }
 
-/// Share of the polygon's area within `radius` of the polyline, on a grid of `cell` (cell centres).
-double coveredFraction(const Polygon& polygon, const std::vector<Point>& polyline, double radius, double cell) {
+/// Why a plan stops early, if it must: the cancel flag, else the deadline.
+std::optional<PlannerStatus> limitStruck(const SpreadingLimits& limits) {
+  if (limits.cancel != nullptr && limits.cancel->load(std::memory_order_relaxed)) return PlannerStatus::Cancelled;
+  if (limits.deadline && std::chrono::steady_clock::now() >= *limits.deadline) return PlannerStatus::TimedOut;
+  return std::nullopt;
+}
+
+/// Pattern segments marked between two looks at the limits.
+constexpr std::size_t kSegmentsPerLimitCheck = 64;
+
+/// The result of coveredFraction.
+struct Coverage {
+  double fraction = 0.0;                 ///< Share of the area within the radius of the polyline.
+  std::optional<PlannerStatus> stopped;  ///< TimedOut or Cancelled when a limit struck (no fraction).
+};
+
+/// Share of the polygon's area within `radius` of the polyline, on a grid of `cell` (cell centres),
+/// unless a limit struck first.
+Coverage coveredFraction(const Polygon& polygon, const std::vector<Point>& polyline, double radius, double cell,
+                         const SpreadingLimits& limits) {
   Eigen::AlignedBox2d box;
   for (const Point& p : polygon) box.extend(p);
   const double cells_x = std::ceil(box.sizes().x() / cell), cells_y = std::ceil(box.sizes().y() / cell);
@@ -291,7 +310,7 @@ double coveredFraction(const Polygon& polygon, const std::vector<Point>& polylin
       }
     }
   }
-  if (inside == 0) return 0.0;
+  if (inside == 0) return {};
 
   std::size_t covered = 0;
   const auto mark = [&](const Point& a, const Point& b) {
@@ -309,8 +328,12 @@ double coveredFraction(const Polygon& polygon, const std::vector<Point>& polylin
       }
   };
   if (polyline.size() == 1) mark(polyline.front(), polyline.front());
-  for (std::size_t k = 0; k + 1 < polyline.size(); ++k) mark(polyline[k], polyline[k + 1]);
-  return static_cast<double>(covered) / static_cast<double>(inside);
+  for (std::size_t k = 0; k + 1 < polyline.size(); ++k) {
+    if (k % kSegmentsPerLimitCheck == 0)
+      if (const auto status = limitStruck(limits)) return {0.0, status};
+    mark(polyline[k], polyline[k + 1]);
+  }
+  return {static_cast<double>(covered) / static_cast<double>(inside), std::nullopt};
 }
 
 std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0) {
@@ -319,7 +342,8 @@ std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0
   return buffer;
 }
 
-SpreadingPlan planOver(const Polygon& input, const char* argument, const SpreadingParameters& parameters) {
+SpreadingPlan planOver(const Polygon& input, const char* argument, const SpreadingParameters& parameters,
+                       const SpreadingLimits& limits) {
   const auto started = std::chrono::steady_clock::now();
   checkParameters(parameters);
   const Polygon polygon = checkedPolygon(input, argument);
@@ -338,6 +362,14 @@ SpreadingPlan planOver(const Polygon& input, const char* argument, const Spreadi
     plan.report.message = std::move(message);
     plan.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     return plan;
+  };
+  // A limit that strikes leaves no pattern: part of one is not a plan over the polygon.
+  const auto stopped = [&](PlannerStatus status) {
+    plan.amplitudes.clear();
+    plan.points.clear();
+    plan.covered_fraction = 0.0;
+    return finish(status, status == PlannerStatus::Cancelled ? "cancelled before the pattern was complete"
+                                                             : "the deadline passed before the pattern was complete");
   };
 
   // The chord: the part of the main line at least edge_margin inside the polygon that holds the
@@ -393,6 +425,7 @@ SpreadingPlan planOver(const Polygon& input, const char* argument, const Spreadi
     return lo;
   };
   for (std::size_t cycle = 0; cycle < cycles; ++cycle) {
+    if (const auto status = limitStruck(limits)) return stopped(*status);
     const Eigen::Vector2d amplitude(maximize(cycle, true), maximize(cycle, false));
     plan.amplitudes.push_back(amplitude);
     for (int j = 0; j < samples; ++j) plan.points.push_back(sample(cycle, j, 2 * j < samples ? amplitude(0) : amplitude(1)));
@@ -406,8 +439,10 @@ SpreadingPlan planOver(const Polygon& input, const char* argument, const Spreadi
       plan.points.push_back(plan.start + (static_cast<double>(cycles) * lambda + tail * k / steps) * d);
   }
 
-  plan.covered_fraction =
-      coveredFraction(polygon, plan.points, 0.5 * parameters.stream_width, parameters.coverage_cell);
+  const Coverage coverage =
+      coveredFraction(polygon, plan.points, 0.5 * parameters.stream_width, parameters.coverage_cell, limits);
+  if (coverage.stopped) return stopped(*coverage.stopped);
+  plan.covered_fraction = coverage.fraction;
   return finish(PlannerStatus::Success,
                 format("%.0f cycles along a %.4g m chord; %.3g of the area covered", static_cast<double>(cycles),
                        chord_length, plan.covered_fraction));
@@ -415,12 +450,13 @@ SpreadingPlan planOver(const Polygon& input, const char* argument, const Spreadi
 
 }  // namespace
 
-SpreadingPlan planSpreading(const std::vector<Eigen::Vector2d>& polygon, const SpreadingParameters& parameters) {
-  return planOver(polygon, "polygon", parameters);
+SpreadingPlan planSpreading(const std::vector<Eigen::Vector2d>& polygon, const SpreadingParameters& parameters,
+                            const SpreadingLimits& limits) {
+  return planOver(polygon, "polygon", parameters, limits);
 }
 
 SpreadingPlan planSpreading(const Situation& situation, std::vector<Vec3>& world_points,
-                            const SpreadingParameters& parameters) {
+                            const SpreadingParameters& parameters, const SpreadingLimits& limits) {
   requireValidPose(situation.receiver_pose, "situation.receiver_pose");
   const std::vector<Vec3>& mouth = situation.receiver.mouth;
   require(!mouth.empty(), "situation.receiver.mouth", "is empty");
@@ -431,7 +467,7 @@ SpreadingPlan planSpreading(const Situation& situation, std::vector<Vec3>& world
     polygon.emplace_back(p.x(), p.y());
     height += p.z() / static_cast<double>(mouth.size());
   }
-  SpreadingPlan plan = planOver(polygon, "situation.receiver.mouth", parameters);
+  SpreadingPlan plan = planOver(polygon, "situation.receiver.mouth", parameters, limits);
   world_points.clear();
   world_points.reserve(plan.points.size());
   for (const Point& p : plan.points) world_points.push_back(situation.receiver_pose * Vec3(p.x(), p.y(), height));

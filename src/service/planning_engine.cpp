@@ -259,11 +259,16 @@ grpc::Status PlanningEngine::planSpreading(const v1::PlanSpreadingRequest& reque
                                            v1::PlanSpreadingResponse* response, const CallControl& control) {
   return impl_->call("PlanSpreading", [&] {
     const SpreadingQuery query = impl_->decoder.spreading(request);
-    // Geometry only (no optimizer, bounded by the polygon size limit): no planning slot needed.
+    // Geometry, not optimization, but fine parameters make it seconds of work: it takes a
+    // planning slot like the other planners and stops at the same deadline or cancellation.
+    const Clock::time_point deadline = impl_->planningDeadline(query.options, control);
+    AdmissionQueue::Slot slot;
+    if (grpc::Status s = impl_->admit(slot, deadline, control); !s.ok()) return s;
+    const SpreadingLimits limits{deadline, control.cancel};
     std::vector<Vec3> world_points;
-    const SpreadingPlan plan = query.situation
-                                   ? decant::planSpreading(query.situation->situation, world_points, query.parameters)
-                                   : decant::planSpreading(query.polygon, query.parameters);
+    const SpreadingPlan plan =
+        query.situation ? decant::planSpreading(query.situation->situation, world_points, query.parameters, limits)
+                        : decant::planSpreading(query.polygon, query.parameters, limits);
     encodeSpreadingPlan(plan, world_points, response);
     return grpc::Status::OK;
   });

@@ -866,8 +866,8 @@ RegraspQuery RequestDecoder::regrasp(const v1::PlanRegraspRequest& request) cons
 
 SpreadingQuery RequestDecoder::spreading(const v1::PlanSpreadingRequest& request) const {
   SpreadingQuery query;
-  // Only the named parameters apply, but the rest of the options must be valid all the same.
-  (void)decodeOptions(request.options(), "options", limits_);
+  // The named parameters and the budget's deadline apply; the rest must be valid all the same.
+  query.options = decodeOptions(request.options(), "options", limits_);
   applyParameters(request.options().parameters(), "options", spreadingTable(), limits_, query.parameters);
   if (request.polygon_size() > 0) {
     query.polygon = decodePolygon(request.polygon(), limits_);

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -446,6 +448,56 @@ TEST(SpreadingPlanner, WorldVersionChecksTheSituation) {
   } catch (const InvalidArgument& e) {
     EXPECT_EQ(e.argument(), "situation.receiver_pose") << e.what();
   }
+}
+
+// Parameters that make the pattern over a 0.3 m circle take seconds (about 290 cycles of 1000
+// samples, each amplitude bisected 60 times), as a client may ask for.
+SpreadingParameters heavyParameters() {
+  SpreadingParameters p;
+  p.cycle_length = 0.001;
+  p.samples_per_cycle = 1000;
+  p.amplitude_iterations = 60;
+  return p;
+}
+
+TEST(SpreadingPlanner, APassedDeadlineOrARaisedCancelFlagLeavesNoPattern) {
+  const Polygon circle = regularPolygon(Point(0.0, 0.0), 0.15, 64);
+  SpreadingLimits passed;
+  passed.deadline = std::chrono::steady_clock::now();
+  const SpreadingPlan timed_out = planSpreading(circle, {}, passed);
+  EXPECT_EQ(timed_out.report.status, PlannerStatus::TimedOut);
+  EXPECT_NE(timed_out.report.message.find("deadline"), std::string::npos) << timed_out.report.message;
+  EXPECT_TRUE(timed_out.points.empty());
+  EXPECT_TRUE(timed_out.amplitudes.empty());
+  EXPECT_EQ(timed_out.covered_fraction, 0.0);
+  const std::atomic<bool> raised{true};
+  SpreadingLimits cancelled;
+  cancelled.cancel = &raised;
+  cancelled.deadline = std::chrono::steady_clock::now();  // both: cancellation is the one reported
+  EXPECT_EQ(planSpreading(circle, {}, cancelled).report.status, PlannerStatus::Cancelled);
+  // Limits that never strike change nothing.
+  const std::atomic<bool> lowered{false};
+  SpreadingLimits loose;
+  loose.cancel = &lowered;
+  loose.deadline = std::chrono::steady_clock::now() + std::chrono::hours(1);
+  const SpreadingPlan free = planSpreading(circle);
+  const SpreadingPlan bounded = planSpreading(circle, {}, loose);
+  EXPECT_EQ(bounded.report.status, PlannerStatus::Success);
+  EXPECT_EQ(bounded.points, free.points);
+  EXPECT_EQ(bounded.covered_fraction, free.covered_fraction);
+}
+
+TEST(SpreadingPlanner, ALongPlanStopsSoonAfterItsDeadline) {
+  const Polygon circle = regularPolygon(Point(0.0, 0.0), 0.15, 64);
+  SpreadingLimits limits;
+  const auto started = std::chrono::steady_clock::now();
+  limits.deadline = started + std::chrono::milliseconds(50);
+  const SpreadingPlan plan = planSpreading(circle, heavyParameters(), limits);
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_EQ(plan.report.status, PlannerStatus::TimedOut) << plan.report.message;
+  // The limits are looked at between cycles (about 10 ms each here, more under sanitizers), where
+  // the whole plan takes seconds.
+  EXPECT_LT(elapsed, 1.0) << "stopped " << elapsed << " s after it began";
 }
 
 }  // namespace

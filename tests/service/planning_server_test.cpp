@@ -9,6 +9,7 @@
 #include "decant/service/planning_server.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/units.hpp"
 #include "decant/learners/experience_store.hpp"
 #include "decant/planners/planner_context.hpp"
 #include "decant/planners/situation.hpp"
@@ -544,6 +545,36 @@ TEST(PlanningServer, BudgetDeadlineIsHonouredWithinTenPercent) {
   EXPECT_GT(elapsed, 0.9 * kDeadline * kSlowdown);  // it did use its time: the deadline stopped it
   EXPECT_EQ(response.report().status(), v1::TIMED_OUT) << response.report().message();
   EXPECT_LT(response.report().statistics().evaluations(), kEndlessTries);
+}
+
+TEST(PlanningServer, PlanSpreadingHonoursTheClientDeadline) {
+  TestServer s;
+  // Fine parameters within the decoder's work limit: about a second of geometry over a 0.3 m
+  // circle in a Release build (250 samples per 1 mm cycle, 60 bisection steps per amplitude).
+  v1::PlanSpreadingRequest request;
+  for (int i = 0; i < 64; ++i) {
+    v1::Vector2* p = request.add_polygon();
+    p->set_x(0.15 * std::cos(2.0 * kPi * i / 64));
+    p->set_y(0.15 * std::sin(2.0 * kPi * i / 64));
+  }
+  auto& parameters = *request.mutable_options()->mutable_parameters();
+  parameters["cycle_length"] = 0.001;
+  parameters["samples_per_cycle"] = 250;
+  parameters["amplitude_iterations"] = 60;
+  constexpr double kDeadline = 0.3;
+  v1::PlanSpreadingResponse response;
+  const auto started = Clock::now();
+  const grpc::Status status = s.stub->PlanSpreading(context(kDeadline * kSlowdown).get(), request, &response);
+  const double elapsed = secondsSince(started);
+  ASSERT_TRUE(status.ok()) << describe(status) << " after " << elapsed << " s";
+  EXPECT_EQ(response.report().status(), v1::TIMED_OUT) << response.report().message();
+  EXPECT_EQ(response.points_size(), 0);
+  EXPECT_LT(elapsed, 1.1 * kDeadline * kSlowdown + kTransportAllowance);
+  // TIMED_OUT: the pattern was still being planned when the deadline came (a Release build needs
+  // about 1.1 s for the whole of it).
+  EXPECT_NE(response.report().message().find("deadline"), std::string::npos) << response.report().message();
+  std::cout << "PlanSpreading: " << kDeadline * kSlowdown << " s deadline answered after " << elapsed << " s\n";
+  EXPECT_EQ(stats(*s.stub).in_flight(), 0);
 }
 
 TEST(PlanningServer, CancellationFreesTheWorkerPromptlyAndTheServerKeepsServing) {

@@ -11,6 +11,9 @@
 
 #include <Eigen/Core>
 
+#include <atomic>
+#include <chrono>
+#include <optional>
 #include <vector>
 
 namespace decant {
@@ -25,9 +28,18 @@ struct SpreadingParameters {
   double coverage_cell = 0.001;    ///< Grid cell for the covered-area estimate [m].
 };
 
+/// When a spreading plan must give up early. The planner is geometry, not optimization, but fine
+/// parameters make it long (cycles x samples x bisection steps x polygon edges, and the coverage
+/// grid), so it checks both between cycles and between pattern segments.
+struct SpreadingLimits {
+  std::optional<std::chrono::steady_clock::time_point> deadline; ///< Wall-clock limit.
+  const std::atomic<bool>* cancel = nullptr; ///< Raised by another thread to stop.
+};
+
 /// A spreading pattern in the polygon's plane.
 struct SpreadingPlan {
-  PlanReport report;                       ///< Success, or Infeasible when no cycle fits.
+  /// Success; Infeasible when no cycle fits; TimedOut or Cancelled (no pattern) when a limit struck.
+  PlanReport report;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();    ///< Area centroid of the polygon.
   /// Main direction (unit): major axis of the area's second moments, x (else y) component >= 0;
   /// +x when both moments are equal (circle, square).
@@ -47,12 +59,13 @@ struct SpreadingPlan {
 /// non-finite points, zero area or self-intersection, and ("parameters.FIELD") for bad parameters.
 /// Infeasible when the chord (the main line's part edge_margin inside the polygon that holds the
 /// centre, else its longest such part) is shorter than one cycle.
-SpreadingPlan planSpreading(const std::vector<Eigen::Vector2d>& polygon, const SpreadingParameters& parameters = {});
+SpreadingPlan planSpreading(const std::vector<Eigen::Vector2d>& polygon, const SpreadingParameters& parameters = {},
+                            const SpreadingLimits& limits = {});
 
 /// The pattern over the receiver's mouth polygon (its container-frame x, y; the plan's 2-D fields
 /// stay in that frame), with the points returned in the world at the mouth's mean height by
 /// receiver_pose. Misuse names "situation.receiver.mouth" or "situation.receiver_pose".
 SpreadingPlan planSpreading(const Situation& situation, std::vector<Vec3>& world_points,
-                            const SpreadingParameters& parameters = {});
+                            const SpreadingParameters& parameters = {}, const SpreadingLimits& limits = {});
 
 }  // namespace decant

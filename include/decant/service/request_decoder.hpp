@@ -77,6 +77,7 @@ struct SpreadingQuery {
   std::optional<DecodedSituation> situation; ///< Set when the request gave no polygon.
   std::vector<Eigen::Vector2d> polygon;      ///< Set when the request gave one (simple, non-degenerate).
   SpreadingParameters parameters;
+  QueryOptions options;                      ///< Only deadline_seconds applies (geometry: no seed, store or budget).
 };
 
 /// ReportOutcome, decoded.
