@@ -22,6 +22,7 @@
 #include "decant/service/request_decoder.hpp"
 #include "decant/service/response_encoder.hpp"
 #include "decant/sim/simulated_robot.hpp"
+#include "decant/skills/forwarding_robot.hpp"
 #include "decant/skills/pouring_procedure.hpp"
 
 #include <algorithm>
@@ -46,36 +47,24 @@ Clock::duration seconds(double s) {
 
 /// The simulated robot as the procedure sees it over the service: motions are refused once the
 /// client has gone or the simulated-time limit is reached, so that the procedure ends promptly.
-class GuardedRobot : public RobotInterface {
+class GuardedRobot : public ForwardingRobot {
 public:
   GuardedRobot(RobotInterface& robot, const std::atomic<bool>* cancel, const bool* client_gone, double time_limit)
-      : robot_(robot), cancel_(cancel), client_gone_(client_gone), time_limit_(time_limit) {}
+      : ForwardingRobot(robot), cancel_(cancel), client_gone_(client_gone), time_limit_(time_limit) {}
 
-  int dof() const override { return robot_.dof(); }
-  Eigen::VectorXd jointPositions() const override { return robot_.jointPositions(); }
-  Pose toolPose() const override { return robot_.toolPose(); }
-  double gripperOpening() const override { return robot_.gripperOpening(); }
-  bool holding() const override { return robot_.holding(); }
-  double time() const override { return robot_.time(); }
-  MotionResult wait(double s) override { return stopped() ? refused() : robot_.wait(s); }
+  MotionResult wait(double s) override { return stopped() ? refused() : ForwardingRobot::wait(s); }
   MotionResult executeTrajectory(const JointTrajectory& t) override {
-    return stopped() ? refused() : robot_.executeTrajectory(t);
+    return stopped() ? refused() : ForwardingRobot::executeTrajectory(t);
   }
-  MotionResult moveGripper(double opening) override { return stopped() ? refused() : robot_.moveGripper(opening); }
-  void setPouringEdge(const Pose& edge_in_tool) override { robot_.setPouringEdge(edge_in_tool); }
-  void commandPouring(const PouringCommand& command) override { robot_.commandPouring(command); }
-  double pouringAngle() const override { return robot_.pouringAngle(); }
-  Pose edgePose() const override { return robot_.edgePose(); }
-  double pouredAmount() const override { return robot_.pouredAmount(); }
-  double flowRate() const override { return robot_.flowRate(); }
-  std::optional<double> heldMaterialMass() const override { return robot_.heldMaterialMass(); }
-  std::vector<FingertipSample> fingertips() const override { return robot_.fingertips(); }
+  MotionResult moveGripper(double opening) override {
+    return stopped() ? refused() : ForwardingRobot::moveGripper(opening);
+  }
 
   /// Why motions are refused ("" while they are not).
   std::string stopReason() const {
     if (cancel_ != nullptr && cancel_->load()) return "cancelled by the client";
     if (*client_gone_) return "the client stopped reading the stream";
-    if (robot_.time() >= time_limit_) return "the simulated-time limit was reached";
+    if (time() >= time_limit_) return "the simulated-time limit was reached";
     return {};
   }
 
@@ -88,7 +77,6 @@ private:
     return r;
   }
 
-  RobotInterface& robot_;
   const std::atomic<bool>* cancel_;
   const bool* client_gone_;
   double time_limit_;

@@ -5,6 +5,7 @@ decant_layer(skills
     trace.cpp
     state_machine.cpp
     robot_clock.cpp
+    forwarding_robot.cpp
     flow_monitor.cpp
     flow_skills.cpp
     onset_controller.cpp

@@ -8,6 +8,7 @@
 #include "decant/planners/pour_planner.hpp"
 #include "decant/sim/simulated_robot.hpp"
 #include "decant/skills/flow_controller.hpp"
+#include "decant/skills/forwarding_robot.hpp"
 #include "decant/skills/state_machine.hpp"
 
 #include <gtest/gtest.h>
@@ -121,29 +122,18 @@ inline double capacityMass(const PourScene& scene, const std::string& material) 
 /// A simulated robot whose receiver scale sees the stream land: its amount and flow readings are
 /// those of `delay` seconds ago (the free fall from the lip, sqrt(2 h / g); the simulator itself
 /// credits the receiver the moment material leaves the lip). Everything else is the robot's own.
-class LandingDelayRobot : public RobotInterface {
+class LandingDelayRobot : public ForwardingRobot {
 public:
-  LandingDelayRobot(SimulatedRobot& robot, double delay) : robot_(robot), delay_(delay) { record(); }
-  int dof() const override { return robot_.dof(); }
-  Eigen::VectorXd jointPositions() const override { return robot_.jointPositions(); }
-  Pose toolPose() const override { return robot_.toolPose(); }
-  double gripperOpening() const override { return robot_.gripperOpening(); }
-  bool holding() const override { return robot_.holding(); }
-  double time() const override { return robot_.time(); }
+  LandingDelayRobot(SimulatedRobot& robot, double delay) : ForwardingRobot(robot), robot_(robot), delay_(delay) {
+    record();
+  }
   MotionResult wait(double seconds) override {
-    const MotionResult r = robot_.wait(seconds);
+    const MotionResult r = ForwardingRobot::wait(seconds);
     record();
     return r;
   }
-  MotionResult executeTrajectory(const JointTrajectory& t) override { return robot_.executeTrajectory(t); }
-  MotionResult moveGripper(double opening) override { return robot_.moveGripper(opening); }
-  void setPouringEdge(const Pose& edge_in_tool) override { robot_.setPouringEdge(edge_in_tool); }
-  void commandPouring(const PouringCommand& command) override { robot_.commandPouring(command); }
-  double pouringAngle() const override { return robot_.pouringAngle(); }
-  Pose edgePose() const override { return robot_.edgePose(); }
   double pouredAmount() const override { return reading().amount; }
   double flowRate() const override { return reading().flow; }
-  std::optional<double> heldMaterialMass() const override { return robot_.heldMaterialMass(); }
 
 private:
   struct Reading {
