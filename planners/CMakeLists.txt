@@ -11,6 +11,7 @@ decant_layer(planners
     regrasp_planner.cpp
     spreading_planner.cpp
     outcome.cpp
+    parameter_table.cpp
     planner_support.cpp
   PUBLIC_DEPS decant::learners decant::validation decant::collision decant::kinematics decant::model decant::core
   PRIVATE_DEPS ${OMPL_LIBRARIES})

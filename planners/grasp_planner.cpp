@@ -1,6 +1,7 @@
 #include "decant/planners/grasp_planner.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/planners/parameter_table.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 #include "planner_support.hpp"
@@ -196,8 +197,8 @@ GraspPlan planGrasp(PlannerContext& context, const GraspRequest& request) {
   const Stopwatch watch;
   GraspPlan plan;
   const GraspParameters& k = request.parameters;
-  require(std::isfinite(k.margin_factor) && k.margin_factor >= 1.0, "request.parameters.margin_factor",
-          "must be finite and >= 1");
+  requireParameters(k, graspParameterTable(), "request.parameters.");
+  require(k.min_margin <= k.good_margin, "request.parameters.good_margin", "must not be below min_margin");
   const Situation& s = context.situation();
   // The current state is judged at true size: the margin factor keeps plans away from obstacles,
   // it does not make the robot's present pose invalid.

@@ -1,6 +1,7 @@
 #include "decant/planners/ompl_planner.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/planners/parameter_table.hpp"
 #include "decant/core/random.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
@@ -223,22 +224,10 @@ private:
   ob::RealVectorBounds bounds_;
 };
 
-void requireParameters(const OmplParameters& p, bool needs_time_limit, const std::string& prefix) {
-  const auto name = [&](const char* field) { return prefix + field; };
-  if (needs_time_limit)
-    require(std::isfinite(p.time_limit) && p.time_limit > 0.0, name("time_limit").c_str(), "must be finite and > 0");
-  require(std::isfinite(p.range) && p.range >= 0.0, name("range").c_str(), "must be finite and >= 0");
-  require(std::isfinite(p.max_joint_step) && p.max_joint_step > 0.0, name("max_joint_step").c_str(),
-          "must be finite and > 0");
-  require(std::isfinite(p.max_tool_step) && p.max_tool_step > 0.0, name("max_tool_step").c_str(),
-          "must be finite and > 0");
-  require(p.simplify_fraction >= 0.0 && p.simplify_fraction <= 1.0, name("simplify_fraction").c_str(),
-          "must lie in [0, 1]");
-  require(p.shortcut_attempts >= 0, name("shortcut_attempts").c_str(), "must be >= 0");
-  require(std::isfinite(p.shortcut_clearance) && p.shortcut_clearance >= 0.0, name("shortcut_clearance").c_str(),
-          "must be finite and >= 0");
-  require(std::isfinite(p.joint_speed) && p.joint_speed > 0.0, name("joint_speed").c_str(), "must be finite and > 0");
-  require(p.speed_scale > 0.0 && p.speed_scale <= 1.0, name("speed_scale").c_str(), "must lie in (0, 1]");
+/// The table's ranges; the time limit only matters (and is only checked) without a deadline.
+void requireOmplParameters(const OmplParameters& p, bool needs_time_limit, const std::string& prefix) {
+  for (const NamedParameter<OmplParameters>& parameter : omplParameterTable())
+    if (needs_time_limit || parameter.name != "time_limit") requireParameterValue(parameter, parameter.get(p), prefix);
 }
 
 /// A body either world knows: a robot link or an object.
@@ -439,7 +428,7 @@ JointPathResult planJointPath(PlannerContext& context, const JointPathRequest& r
   require(std::isfinite(request.gripper_opening) && request.gripper_opening >= 0.0, "request.gripper_opening",
           "must be finite and >= 0");
   const OmplParameters& parameters = request.parameters;
-  requireParameters(parameters, !request.deadline.has_value(), "request.parameters.");
+  requireOmplParameters(parameters, !request.deadline.has_value(), "request.parameters.");
   context.situation();  // throws std::logic_error before setSituation
   for (const auto& [a, b] : request.allowed_contacts)
     for (const std::string* body : {&a, &b})

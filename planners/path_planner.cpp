@@ -8,6 +8,7 @@
 #include "planner_support.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/planners/parameter_table.hpp"
 #include "decant/core/random.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
@@ -115,27 +116,7 @@ double polyline(const std::vector<Vec3>& points, std::vector<double>& arc) {
 }
 
 void requirePathParameters(const PathParameters& p) {
-  require(p.samples >= 1, "request.parameters.samples", "must be at least 1");
-  require(std::isfinite(p.margin_factor) && p.margin_factor > 0.0, "request.parameters.margin_factor",
-          "must be finite and positive");
-  require(std::isfinite(p.via_distance_unit) && p.via_distance_unit > 0.0, "request.parameters.via_distance_unit",
-          "must be finite and positive");
-  require(std::isfinite(p.max_joint_step) && p.max_joint_step > 0.0, "request.parameters.max_joint_step",
-          "must be finite and positive");
-  require(std::isfinite(p.tool_speed) && p.tool_speed > 0.0, "request.parameters.tool_speed",
-          "must be finite and positive");
-  require(std::isfinite(p.speed_scale) && p.speed_scale > 0.0 && p.speed_scale <= 1.0,
-          "request.parameters.speed_scale", "must lie in (0, 1]");
-  require(std::isfinite(p.joint_speed) && p.joint_speed > 0.0, "request.parameters.joint_speed",
-          "must be finite and positive");
-  require(std::isfinite(p.min_segment_time) && p.min_segment_time > 0.0, "request.parameters.min_segment_time",
-          "must be finite and positive");
-  require(std::isfinite(p.min_distance) && p.min_distance > 0.0, "request.parameters.min_distance",
-          "must be finite and positive");
-  require(std::isfinite(p.near_vertical_cosine) && p.near_vertical_cosine > 0.0 && p.near_vertical_cosine < 1.0,
-          "request.parameters.near_vertical_cosine", "must lie in (0, 1)");
-  require(p.target_ik_attempts >= 1, "request.parameters.target_ik_attempts", "must be at least 1");
-  require(p.sample_ik_attempts >= 1, "request.parameters.sample_ik_attempts", "must be at least 1");
+  requireParameters(p, pathParameterTable(), "request.parameters.");
 }
 
 /// Restores the context's IK attempt budget on exit.
@@ -455,6 +436,7 @@ PathPlan planPath(PlannerContext& context, const PathRequest& request) {
           "must be finite and non-negative");
   if (request.target_joints.size() != 0) model.requireConfiguration(request.target_joints, "request.target_joints");
   requirePathParameters(request.parameters);
+  requireParameters(request.ompl, omplParameterTable(), "request.ompl.");
   for (const auto& [a, b] : request.allowed_contacts)
     require(!a.empty() && !b.empty(), "request.allowed_contacts", "body names must not be empty");
   const Situation& situation = context.situation();

@@ -1,6 +1,7 @@
 #include "decant/planners/pour_planner.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/planners/parameter_table.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 #include "planner_support.hpp"
@@ -220,8 +221,8 @@ PourPlan planPour(PlannerContext& context, const PourRequest& request) {
   const Stopwatch watch;
   PourPlan plan;
   const PourParameters& k = request.parameters;
-  require(std::isfinite(k.margin_factor) && k.margin_factor >= 1.0, "request.parameters.margin_factor",
-          "must be finite and >= 1");
+  requireParameters(k, pourParameterTable(), "request.parameters.");
+  require(k.min_ratio < k.max_ratio, "request.parameters.max_ratio", "must be above min_ratio");
   const Situation& s = context.situation();
   {
     ContainerScaleGuard scale(context, k.margin_factor);

@@ -1,6 +1,7 @@
 #include "decant/planners/regrasp_planner.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/planners/parameter_table.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 #include "planner_support.hpp"
@@ -158,6 +159,7 @@ MaxNormMetric RegraspProblem::poisonMetric() const {
 RegraspPlan planRegrasp(PlannerContext& context, const RegraspRequest& request) {
   const Stopwatch watch;
   RegraspPlan plan;
+  requireParameters(request.parameters, regraspParameterTable(), "request.parameters.");
   const Situation& s = context.situation();
   {
     const RegraspProblem problem(context, request.parameters);

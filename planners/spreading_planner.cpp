@@ -1,6 +1,7 @@
 #include "decant/planners/spreading_planner.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/planners/parameter_table.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -93,14 +94,6 @@ Polygon checkedPolygon(const Polygon& input, const char* argument) {
   return polygon;
 }
 
-void checkParameters(const SpreadingParameters& p) {
-  require(std::isfinite(p.cycle_length) && p.cycle_length > 0.0, "parameters.cycle_length", "must be finite and > 0");
-  require(p.samples_per_cycle >= 4, "parameters.samples_per_cycle", "must be >= 4 (both peaks need samples)");
-  require(std::isfinite(p.edge_margin) && p.edge_margin >= 0.0, "parameters.edge_margin", "must be finite and >= 0");
-  require(std::isfinite(p.stream_width) && p.stream_width >= 0.0, "parameters.stream_width", "must be finite and >= 0");
-  require(p.amplitude_iterations >= 1, "parameters.amplitude_iterations", "must be >= 1");
-  require(std::isfinite(p.coverage_cell) && p.coverage_cell > 0.0, "parameters.coverage_cell", "must be finite and > 0");
-}
 
 /// Distance from p to segment ab.
 double segmentDistance(const Point& p, const Point& a, const Point& b) {
@@ -345,7 +338,7 @@ std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0
 SpreadingPlan planOver(const Polygon& input, const char* argument, const SpreadingParameters& parameters,
                        const SpreadingLimits& limits) {
   const auto started = std::chrono::steady_clock::now();
-  checkParameters(parameters);
+  requireParameters(parameters, spreadingParameterTable(), "parameters.");
   const Polygon polygon = checkedPolygon(input, argument);
   Eigen::AlignedBox2d box;
   for (const Point& p : polygon) box.extend(p);

@@ -2,6 +2,7 @@
 
 #include "decant/core/error.hpp"
 #include "decant/model/model_error.hpp"
+#include "decant/planners/parameter_table.hpp"
 
 #include <Eigen/Geometry>
 
@@ -38,7 +39,7 @@ constexpr double kMaxPatternPoints = 1e6;
 /// Spreading: at most this many elementary steps of the planner (polygon-edge tests of the amplitude
 /// bisection, grid cells visited by the coverage estimate; planners/spreading_planner.cpp): 1e9 of
 /// the bisection's took 2 s on one core of the development machine, and the estimate of the
-/// coverage's is pessimistic. The planner has no deadline to stop it, so the bound is checked up front.
+/// coverage's is pessimistic. The planner also stops at the deadline; the bound keeps the work finite.
 constexpr double kMaxSpreadingSteps = 1e9;
 /// |value| of a continuous joint at most [rad] (about 16 turns either way): beyond it a value is
 /// no joint reading, and interpolating from it would cost the planners without bound.
@@ -95,22 +96,7 @@ std::string joined(const std::vector<std::string>& names) {
   return out;
 }
 
-/// A value within an interval, each end open or closed.
-struct Range {
-  double lo, hi;
-  bool lo_open = false, hi_open = false;
-
-  bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi); }
-  std::string text() const {
-    return std::string(lo_open ? "(" : "[") + number(lo) + ", " + number(hi) + (hi_open ? ")" : "]");
-  }
-};
-
-Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-Range leftOpen(double lo, double hi) { return {lo, hi, true, false}; }
-Range open(double lo, double hi) { return {lo, hi, true, true}; }
-
-void inRange(double value, const Range& range, const std::string& field) {
+void inRange(double value, const ParameterRange& range, const std::string& field) {
   finite(value, field);
   check(range.contains(value), field, "must be within " + range.text() + ", got " + number(value));
 }
@@ -196,182 +182,42 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Named parameters (OMPL-style: a name, a range, the member it sets).
 
-/// One named planner parameter of a query struct T.
+/// A planner's table (planners/parameter_table.hpp) as the service applies it: the same names and
+/// ranges, with the service's own caps on the evaluation budget and the OMPL time.
 template <typename T>
-struct NamedParameter {
-  std::string name;
-  Range range;
-  bool integral = false;
-  std::function<void(T&, double)> set;
-};
-
-template <typename T, typename Owner, typename M>
-NamedParameter<T> entry(std::string name, Range range, Owner T::*owner, M Owner::*member) {
-  NamedParameter<T> p;
-  p.name = std::move(name);
-  p.range = range;
-  p.integral = !std::is_floating_point_v<M>;
-  p.set = [owner, member](T& target, double value) {
-    if constexpr (std::is_same_v<M, bool>) (target.*owner).*member = value != 0.0;
-    else (target.*owner).*member = static_cast<M>(value);
-  };
-  return p;
-}
-
-template <typename T, typename M>
-NamedParameter<T> direct(std::string name, Range range, M T::*member) {
-  NamedParameter<T> p;
-  p.name = std::move(name);
-  p.range = range;
-  p.integral = !std::is_floating_point_v<M>;
-  p.set = [member](T& target, double value) {
-    if constexpr (std::is_same_v<M, bool>) target.*member = value != 0.0;
-    else target.*member = static_cast<M>(value);
-  };
-  return p;
-}
-
-/// The optimizer-stack constants as "stack.NAME" (REFERENCE §1 names).
-template <typename T>
-void addStack(std::vector<NamedParameter<T>>& table, StackParameters T::*stack, long max_evaluations) {
-  table.push_back(entry("stack.max_evaluations", closed(1, static_cast<double>(max_evaluations)), stack,
-                        &StackParameters::max_evaluations));
-  table.push_back(entry("stack.sigma0", leftOpen(0, 10), stack, &StackParameters::sigma0));
-  table.push_back(entry("stack.init_guess_num", closed(1, 1000), stack, &StackParameters::init_guess_num));
-  table.push_back(entry("stack.init_guess_tries", closed(1, 1e6), stack, &StackParameters::init_guess_tries));
-  table.push_back(
-      entry("stack.init_guess_more_tries", closed(0, 1e6), stack, &StackParameters::init_guess_more_tries));
-  table.push_back(entry("stack.db_search_num", closed(1, 1000), stack, &StackParameters::db_search_num));
-  table.push_back(entry("stack.max_db_search", closed(0, 1e6), stack, &StackParameters::max_db_search));
-  table.push_back(entry("stack.novelty", closed(0, 100), stack, &StackParameters::novelty));
-  table.push_back(entry("stack.warm_sigma_factor", leftOpen(0, 10), stack, &StackParameters::warm_sigma_factor));
-  table.push_back(entry("stack.cold_sigma_factor", leftOpen(0, 10), stack, &StackParameters::cold_sigma_factor));
-  table.push_back(entry("stack.tolfun", closed(0, 1), stack, &StackParameters::tolfun));
-  table.push_back(entry("stack.tolx", closed(0, 1), stack, &StackParameters::tolx));
-  table.push_back(
-      entry("stack.max_situation_distance", leftOpen(0, 1e9), stack, &StackParameters::max_situation_distance));
-  table.push_back(entry("stack.patience", closed(0, 1e6), stack, &StackParameters::patience));
-}
-
-std::vector<NamedParameter<GraspParameters>> graspTable(const ServiceLimits& limits) {
-  using G = GraspParameters;
-  std::vector<NamedParameter<G>> t = {
-      direct("pregrasp_factor", leftOpen(0, 10), &G::pregrasp_factor),
-      direct("close_factor", leftOpen(0, 1), &G::close_factor),
-      direct("approach_clearance", closed(0, 0.2), &G::approach_clearance),
-      direct("max_width", leftOpen(0, 1), &G::max_width),
-      direct("offcentre_fraction", closed(0, 1), &G::offcentre_fraction),
-      direct("offcentre_penalty", closed(0, 100), &G::offcentre_penalty),
-      direct("wrist_penalty", closed(0, 100), &G::wrist_penalty),
-      direct("max_tilt", closed(0, kPi / 2), &G::max_tilt),
-      direct("tilt_penalty", closed(0, 100), &G::tilt_penalty),
-      direct("min_margin", closed(0, 0.5), &G::min_margin),
-      direct("good_margin", leftOpen(0, 0.5), &G::good_margin),
-      direct("margin_factor", closed(1, 3), &G::margin_factor),
-      direct("max_approach_joint_step", leftOpen(0, kPi), &G::max_approach_joint_step),
-      direct("min_base_clearance", closed(0, 0.5), &G::min_base_clearance),
-      direct("approach_speed", leftOpen(0, 2), &G::approach_speed),
-  };
-  addStack(t, &G::stack, limits.max_evaluations);
-  return t;
-}
-
-std::vector<NamedParameter<PourParameters>> pourTable(const ServiceLimits& limits) {
-  using P = PourParameters;
-  std::vector<NamedParameter<P>> t = {
-      direct("min_ratio", closed(0, 1), &P::min_ratio),
-      direct("max_ratio", closed(0, 1), &P::max_ratio),
-      direct("raise", closed(0, 0.5), &P::raise),
-      direct("prepour_height", closed(0, 1), &P::prepour_height),
-      direct("max_forward_angle", closed(0, kPi), &P::max_forward_angle),
-      direct("forward_penalty", closed(0, 100), &P::forward_penalty),
-      direct("max_gripper_angle", closed(0, kPi), &P::max_gripper_angle),
-      direct("gripper_penalty", closed(0, 100), &P::gripper_penalty),
-      direct("margin_factor", closed(1, 3), &P::margin_factor),
-      direct("max_lowering_joint_step", leftOpen(0, kPi), &P::max_lowering_joint_step),
-      direct("lowering_speed", leftOpen(0, 2), &P::lowering_speed),
-      direct("max_extra_raise", closed(0, 0.5), &P::max_extra_raise),
-      direct("extra_raise_step", leftOpen(0, 0.5), &P::extra_raise_step),
-      direct("extra_raise_penalty", closed(0, 1000), &P::extra_raise_penalty),
-  };
-  addStack(t, &P::stack, limits.max_evaluations);
-  return t;
-}
-
-std::vector<NamedParameter<RegraspParameters>> regraspTable(const ServiceLimits& limits) {
-  using R = RegraspParameters;
-  std::vector<NamedParameter<R>> t = {
-      direct("max_shift", leftOpen(0, 0.5), &R::max_shift),
-      direct("lift_height", closed(0, 1), &R::lift_height),
-      direct("withdraw_factor", closed(0, 10), &R::withdraw_factor),
-      direct("grasp_clearance", closed(0, 0.2), &R::grasp_clearance),
-  };
-  addStack(t, &R::stack, limits.max_evaluations);
-  return t;
-}
-
-std::vector<NamedParameter<PathRequest>> pathTable(const ServiceLimits& limits) {
-  using Q = PathRequest;
-  using P = PathParameters;
-  using O = OmplParameters;
-  std::vector<NamedParameter<Q>> t = {
-      entry("samples", closed(2, 1000), &Q::parameters, &P::samples),
-      entry("margin_factor", closed(1, 3), &Q::parameters, &P::margin_factor),
-      entry("via_distance_unit", leftOpen(0, 10), &Q::parameters, &P::via_distance_unit),
-      entry("max_joint_step", leftOpen(0, kPi), &Q::parameters, &P::max_joint_step),
-      entry("midpoint_joint_step", leftOpen(0, kPi), &Q::parameters, &P::midpoint_joint_step),
-      entry("tool_speed", leftOpen(0, 2), &Q::parameters, &P::tool_speed),
-      entry("speed_scale", leftOpen(0, 1), &Q::parameters, &P::speed_scale),
-      entry("joint_speed", leftOpen(0, 10), &Q::parameters, &P::joint_speed),
-      entry("min_segment_time", leftOpen(0, 1), &Q::parameters, &P::min_segment_time),
-      entry("min_distance", leftOpen(0, 0.1), &Q::parameters, &P::min_distance),
-      entry("near_vertical_cosine", open(0, 1), &Q::parameters, &P::near_vertical_cosine),
-      entry("target_ik_attempts", closed(1, 1000), &Q::parameters, &P::target_ik_attempts),
-      entry("sample_ik_attempts", closed(1, 100), &Q::parameters, &P::sample_ik_attempts),
-      entry("dense_check_candidates", closed(1, 100), &Q::parameters, &P::dense_check_candidates),
-      entry("candidate_spacing", closed(0, 10), &Q::parameters, &P::candidate_spacing),
-      entry("straight_line_first", closed(0, 1), &Q::parameters, &P::straight_line_first),
-      entry("ompl.time_limit", leftOpen(0, limits.max_deadline_seconds), &Q::ompl, &O::time_limit),
-      entry("ompl.range", closed(0, 10), &Q::ompl, &O::range),
-      entry("ompl.max_joint_step", leftOpen(0, 1), &Q::ompl, &O::max_joint_step),
-      entry("ompl.max_tool_step", leftOpen(0, 0.1), &Q::ompl, &O::max_tool_step),
-      entry("ompl.simplify_fraction", closed(0, 1), &Q::ompl, &O::simplify_fraction),
-      entry("ompl.shortcut_attempts", closed(0, 100000), &Q::ompl, &O::shortcut_attempts),
-      entry("ompl.shortcut_clearance", closed(0, 0.1), &Q::ompl, &O::shortcut_clearance),
-      entry("ompl.joint_speed", leftOpen(0, 10), &Q::ompl, &O::joint_speed),
-      entry("ompl.speed_scale", leftOpen(0, 1), &Q::ompl, &O::speed_scale),
-  };
-  // The stack constants live in parameters.stack.
-  std::vector<NamedParameter<P>> stack;
-  addStack(stack, &P::stack, limits.max_evaluations);
-  for (auto& s : stack) {
-    NamedParameter<Q> p;
-    p.name = s.name;
-    p.range = s.range;
-    p.integral = s.integral;
-    p.set = [set = s.set](Q& q, double v) { set(q.parameters, v); };
-    t.push_back(std::move(p));
+ParameterTable<T> capped(ParameterTable<T> table, const ServiceLimits& limits) {
+  for (NamedParameter<T>& p : table) {
+    if (p.name == "stack.max_evaluations") p.range.hi = std::min(p.range.hi, static_cast<double>(limits.max_evaluations));
+    if (p.name == "ompl.time_limit") p.range.hi = std::min(p.range.hi, limits.max_deadline_seconds);
   }
-  return t;
+  return table;
 }
 
-std::vector<NamedParameter<SpreadingParameters>> spreadingTable() {
-  using S = SpreadingParameters;
-  return {
-      direct("cycle_length", leftOpen(0, 1), &S::cycle_length),
-      direct("samples_per_cycle", closed(4, 1000), &S::samples_per_cycle),
-      direct("edge_margin", closed(0, 0.5), &S::edge_margin),
-      direct("stream_width", leftOpen(0, 1), &S::stream_width),
-      direct("amplitude_iterations", closed(1, 200), &S::amplitude_iterations),
-      direct("coverage_cell", closed(1e-4, 0.1), &S::coverage_cell),
-  };
+/// `parameter` of the member struct `owner` of T, named prefix + its name.
+template <typename T, typename M>
+NamedParameter<T> member(const NamedParameter<M>& parameter, M T::*owner, const std::string& prefix) {
+  NamedParameter<T> p;
+  p.name = prefix + parameter.name;
+  p.range = parameter.range;
+  p.integral = parameter.integral;
+  p.get = [owner, get = parameter.get](const T& target) { return get(target.*owner); };
+  p.set = [owner, set = parameter.set](T& target, double value) { set(target.*owner, value); };
+  return p;
+}
+
+/// PlanPath's parameters: the Hermite path's by name, the OMPL fallback's as "ompl.NAME".
+ParameterTable<PathRequest> pathTable(const ServiceLimits& limits) {
+  ParameterTable<PathRequest> table;
+  for (const auto& p : pathParameterTable()) table.push_back(member(p, &PathRequest::parameters, ""));
+  for (const auto& p : omplParameterTable()) table.push_back(member(p, &PathRequest::ompl, "ompl."));
+  return capped(std::move(table), limits);
 }
 
 /// Applies options.parameters to `target` by the table; names in sorted order, so the first bad
 /// one reported does not depend on the map's iteration order.
 template <typename T>
 void applyParameters(const google::protobuf::Map<std::string, double>& map, const std::string& options_path,
-                     const std::vector<NamedParameter<T>>& table, const ServiceLimits& limits, T& target) {
+                     const ParameterTable<T>& table, const ServiceLimits& limits, T& target) {
   const std::string field = join(options_path, "parameters");
   checkCount(static_cast<int>(map.size()), limits.max_parameters, field, "entries");
   std::vector<std::pair<std::string, double>> entries;
@@ -780,7 +626,8 @@ GraspQuery RequestDecoder::grasp(const v1::PlanGraspRequest& request) const {
   query.situation = situation(request.situation(), "situation");
   requireFree(query.situation, "situation", "grasp planning");
   query.options = decodeOptions(request.options(), "options", limits_);
-  applyParameters(request.options().parameters(), "options", graspTable(limits_), limits_, query.parameters);
+  applyParameters(request.options().parameters(), "options", capped(graspParameterTable(), limits_), limits_,
+                  query.parameters);
   check(query.parameters.min_margin <= query.parameters.good_margin, "options.parameters[\"good_margin\"]",
         "must not be below min_margin");
   return query;
@@ -791,7 +638,8 @@ PourQuery RequestDecoder::pour(const v1::PlanPourLocationRequest& request) const
   query.situation = situation(request.situation(), "situation");
   requireHeld(query.situation, "situation", "pouring-location");
   query.options = decodeOptions(request.options(), "options", limits_);
-  applyParameters(request.options().parameters(), "options", pourTable(limits_), limits_, query.parameters);
+  applyParameters(request.options().parameters(), "options", capped(pourParameterTable(), limits_), limits_,
+                  query.parameters);
   check(query.parameters.min_ratio < query.parameters.max_ratio, "options.parameters[\"max_ratio\"]",
         "must be above min_ratio");
   return query;
@@ -831,7 +679,7 @@ PathQuery RequestDecoder::path(const v1::PlanPathRequest& request, const std::st
                                      "; expects PATH_METHOD_AUTO, PATH_METHOD_HERMITE or PATH_METHOD_OMPL");
   }
   if (request.has_max_source_tilt()) {
-    inRange(request.max_source_tilt(), leftOpen(0.0, kPi), join(path, "max_source_tilt"));
+    inRange(request.max_source_tilt(), leftOpenRange(0.0, kPi), join(path, "max_source_tilt"));
     r.max_source_tilt = request.max_source_tilt();
   }
   const std::string contacts = join(path, "allowed_contacts");
@@ -860,7 +708,8 @@ RegraspQuery RequestDecoder::regrasp(const v1::PlanRegraspRequest& request) cons
   query.situation = situation(request.situation(), "situation");
   requireHeld(query.situation, "situation", "re-grasp");
   query.options = decodeOptions(request.options(), "options", limits_);
-  applyParameters(request.options().parameters(), "options", regraspTable(limits_), limits_, query.parameters);
+  applyParameters(request.options().parameters(), "options", capped(regraspParameterTable(), limits_), limits_,
+                  query.parameters);
   return query;
 }
 
@@ -868,7 +717,7 @@ SpreadingQuery RequestDecoder::spreading(const v1::PlanSpreadingRequest& request
   SpreadingQuery query;
   // The named parameters and the budget's deadline apply; the rest must be valid all the same.
   query.options = decodeOptions(request.options(), "options", limits_);
-  applyParameters(request.options().parameters(), "options", spreadingTable(), limits_, query.parameters);
+  applyParameters(request.options().parameters(), "options", spreadingParameterTable(), limits_, query.parameters);
   if (request.polygon_size() > 0) {
     query.polygon = decodePolygon(request.polygon(), limits_);
     checkSpreadingExtent(query.polygon, query.parameters, "polygon");
@@ -965,14 +814,14 @@ PourSimulationQuery RequestDecoder::simulation(const v1::SimulatePourRequest& re
   if (request.max_flow_duration() == 0.0) {
     query.max_flow_duration = kDefaultFlowDuration;
   } else {
-    inRange(request.max_flow_duration(), leftOpen(0.0, kMaxFlowDuration), "max_flow_duration");
+    inRange(request.max_flow_duration(), leftOpenRange(0.0, kMaxFlowDuration), "max_flow_duration");
     query.max_flow_duration = request.max_flow_duration();
   }
   finite(request.max_robot_seconds(), "max_robot_seconds");
   if (request.max_robot_seconds() == 0.0) {
     query.max_robot_seconds = std::min(kDefaultRobotSeconds, limits_.max_robot_seconds);
   } else {
-    inRange(request.max_robot_seconds(), leftOpen(0.0, limits_.max_robot_seconds), "max_robot_seconds");
+    inRange(request.max_robot_seconds(), leftOpenRange(0.0, limits_.max_robot_seconds), "max_robot_seconds");
     query.max_robot_seconds = request.max_robot_seconds();
   }
   query.known_fill = request.known_fill();
