@@ -38,6 +38,7 @@
 #include "decant/learners/online_parameter_learner.hpp"
 #include "decant/learners/skill_selection.hpp"
 #include "decant/model/inner_volume.hpp"
+#include "decant/planners/tipping_check.hpp"
 #include "decant/model/model_library.hpp"
 #include "decant/model/scene_model.hpp"
 #include "decant/planners/grasp_planner.hpp"
@@ -89,29 +90,16 @@ struct Stage {
   double tilt_limit = 0.0;  ///< Tipping about the edge verified free of IK failures and collisions [rad].
 };
 
-/// How far the held source tips about the plan's edge (tippingFrame of source_edge, in steps of
-/// tilt_check_step up to turned over) with IK from step to step (no joint moving more than
-/// path.max_joint_step) and no collision in the planning world [rad].
-double verifiedTilt(PlannerContext& context, const Situation& held, const PourPlan& pour, const Pose& source_in_tool) {
-  context.setSituation(held);
-  const Pose edge_in_tool = source_in_tool * tippingFrame(pour.source_edge);
-  const Pose edge0 = pour.pour_pose * edge_in_tool;
-  const double turned_over = turnOverTilt(pour.source_pose.linear(), (pour.source_pose * tippingFrame(pour.source_edge)).linear().col(0));
-  Eigen::VectorXd q = pour.pour_joints;
-  double reached = 0.0;
-  std::uint64_t seed = 1;
-  const double step = procedure().tilt_check_step;
-  for (double theta = step; theta <= turned_over + 1e-9; theta += step) {
-    Pose edge = edge0;
-    edge.linear() = edge0.linear() * Eigen::AngleAxisd(theta, Vec3::UnitX()).toRotationMatrix();
-    const IkResult ik = context.solveIk(edge * edge_in_tool.inverse(), q, seed++);
-    if (!ik.ok() || (ik.q - q).cwiseAbs().maxCoeff() > procedure().path.max_joint_step ||
-        !context.stateValid(ik.q, held.gripper_opening))
-      break;
-    q = ik.q;
-    reached = theta;
-  }
-  return reached;
+/// How far the held source tips about the plan's edge from its pouring joints, up to turned over:
+/// the pouring procedure's tipping check (planners/tipping_check.hpp) with its constants [rad].
+double verifiedTilt(PlannerContext& context, const Situation& held, const PourPlan& pour) {
+  TippingCheckParameters check;
+  check.tilt_step = procedure().tilt_check_step;
+  check.path = procedure().path;
+  RandomStream seeds(1);
+  const double turned_over =
+      turnOverTilt(pour.source_pose.linear(), (pour.source_pose * tippingFrame(pour.source_edge)).linear().col(0));
+  return reachableTilt(context, held, pour, pour.pour_joints, turned_over, check, seeds);
 }
 
 /// A pour a stage must serve: the material, its fill and the target [kg].
@@ -169,7 +157,7 @@ Stage stageFor(PlannerContext& context, const ModelLibrary& library, const Scene
     if (!pour.report.ok()) break;  // higher locations are no easier to reach
     Situation at_pour = held;
     at_pour.joints = pour.pour_joints;
-    const double tilt = verifiedTilt(context, at_pour, pour, grasp.source_in_tool);
+    const double tilt = verifiedTilt(context, at_pour, pour);
     const double needed = neededTilt(s.source, pour, demands);
     if (std::min(tilt, needed) > best_served + 1e-9) {
       best = {at_pour, grasp.source_in_tool, pour.source_edge, topHeight(s.table), tilt};

@@ -12,6 +12,7 @@ decant_layer(planners
     spreading_planner.cpp
     outcome.cpp
     parameter_table.cpp
+    tipping_check.cpp
     planner_support.cpp
   PUBLIC_DEPS decant::learners decant::validation decant::collision decant::kinematics decant::model decant::core
   PRIVATE_DEPS ${OMPL_LIBRARIES})

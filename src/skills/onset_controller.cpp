@@ -15,19 +15,6 @@ constexpr int kOnsetScan = 64;
 
 }  // namespace
 
-double turnOverTilt(const Eigen::Matrix3d& rotation, const Vec3& axis) {
-  const Vec3 v = rotation.col(2);
-  const double along = axis.dot(v);
-  const double c1 = v.z() - axis.z() * along;
-  const double c2 = axis.cross(v).z();
-  if (std::hypot(c1, c2) < 1e-9) return kPi;  // the axis is vertical: tilting never turns it over
-  double theta = std::atan2(-c2, -c1);
-  if (theta < 0.0) theta += 2.0 * kPi;
-  return std::min(theta, kPi);
-}
-
-Pose tippingFrame(const Pose& source_edge) { return source_edge * Eigen::AngleAxisd(kPi, Vec3::UnitZ()); }
-
 OnsetController::OnsetController(const ContainerModel& source, const MaterialModel& material, const Pose& edge_in_source,
                                  OnsetParameters parameters)
     : parameters_(parameters) {

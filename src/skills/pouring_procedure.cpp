@@ -415,72 +415,14 @@ struct PouringProcedure::Impl {
     return std::min(turned_over, out + repose + parameters.tilt_margin);
   }
 
-  /// How far the source can tip about the plan's edge from the arm configuration `q0` at the
-  /// pouring pose before IK or a collision stops it (up to `limit`), in the planning world with the
-  /// source held [rad].
-  double reachableTilt(const PourPlan& plan, const Eigen::VectorXd& q0, double limit) {
-    Situation held = pour_situation;
-    held.joints = q0;
-    context.setSituation(held);
-    const Pose edge_in_tool = grasp.source_in_tool * tippingFrame(plan.source_edge);
-    const Pose edge0 = plan.pour_pose * edge_in_tool;
-    Eigen::VectorXd q = q0;
-    double reached = 0.0;
-    for (double theta = parameters.tilt_check_step; theta <= limit + 1e-9; theta += parameters.tilt_check_step) {
-      Pose edge = edge0;
-      edge.linear() = edge0.linear() * Eigen::AngleAxisd(theta, Vec3::UnitX()).toRotationMatrix();
-      const IkResult ik = context.solveIk(edge * edge_in_tool.inverse(), q, seeds.nextWord());
-      if (!ik.ok() || (ik.q - q).cwiseAbs().maxCoeff() > parameters.path.max_joint_step ||
-          !context.stateValid(ik.q, held.gripper_opening))
-        break;
-      q = ik.q;
-      reached = theta;
-    }
-    return reached;
-  }
-
-  /// The tilt the plan reaches from its pouring joints; when that falls short of `needed`, other
-  /// arm configurations at the same pouring pose are tried (the redundant arm's elbow or wrist is
-  /// what stops the tipping), and the plan's pre-pour joints, lowering and pouring joints are
-  /// replaced by the best one's (the lowering planned again as a straight line). [rad]
-  double bestArmForTipping(PourPlan& plan, double needed, double limit) {
-    double best = reachableTilt(plan, plan.pour_joints, limit);
-    if (best + parameters.tilt_check_step > needed) return best;
-    RandomStream random(seeds.nextWord());
-    const KinematicModel& model = context.model();
-    for (int k = 0; k < parameters.pour_arm_candidates && best + parameters.tilt_check_step <= needed; ++k) {
-      Situation held = pour_situation;
-      context.setSituation(held);
-      const IkResult pour_ik = context.solveIk(plan.pour_pose, model.randomConfiguration(random), random.nextWord());
-      if (!pour_ik.ok() || !context.stateValid(pour_ik.q, held.gripper_opening)) continue;
-      const double reached = reachableTilt(plan, pour_ik.q, limit);
-      if (reached <= best + parameters.tilt_check_step) continue;
-      // The pre-pour above this arm shape, and the straight lowering from it.
-      context.setSituation(held);
-      const IkResult prepour_ik = context.solveIk(plan.prepour_pose, pour_ik.q, random.nextWord());
-      if (!prepour_ik.ok() || !context.stateValid(prepour_ik.q, held.gripper_opening)) continue;
-      held.joints = prepour_ik.q;
-      context.setSituation(held);
-      PathRequest r;
-      r.target = plan.pour_pose;
-      r.target_joints = pour_ik.q;
-      r.gripper_opening = held.gripper_opening;
-      r.method = PathMethod::Hermite;
-      r.parameters = parameters.path;
-      r.parameters.stack.max_evaluations = 1;
-      r.parameters.stack.init_guess_tries = 0;
-      r.parameters.stack.init_guess_more_tries = 0;
-      r.stack.seed = random.nextWord();
-      const PathPlan lowering = planPath(context, r);
-      if (!lowering.report.ok() || (lowering.trajectory.positions.back() - pour_ik.q).cwiseAbs().maxCoeff() >
-                                        parameters.max_rebase_offset)
-        continue;
-      plan.pour_joints = lowering.trajectory.positions.back();
-      plan.prepour_joints = prepour_ik.q;
-      plan.lowering = lowering.trajectory;
-      best = reachableTilt(plan, plan.pour_joints, limit);
-    }
-    return best;
+  /// The procedure's constants of the tipping check (planners/tipping_check.hpp).
+  TippingCheckParameters tippingCheck() const {
+    TippingCheckParameters p;
+    p.tilt_step = parameters.tilt_check_step;
+    p.arm_candidates = parameters.pour_arm_candidates;
+    p.max_rebase_offset = parameters.max_rebase_offset;
+    p.path = parameters.path;
+    return p;
   }
 
   /// Backs the open hand out to the pre-grasp pose (before planning a grasp again; the next plan
@@ -539,7 +481,9 @@ struct PouringProcedure::Impl {
       // Checked up to turned over, so that flow control may tilt past the need when it must.
       const double needed = neededTilt(plan);
       const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
-      const double reached = bestArmForTipping(plan, needed, turnOverTilt(plan.source_pose.linear(), edge.linear().col(0)));
+      const double reached = bestArmForTipping(context, pour_situation, plan, needed,
+                                               turnOverTilt(plan.source_pose.linear(), edge.linear().col(0)),
+                                               tippingCheck(), seeds);
       if (best_tilt < 0.0 || std::min(reached, needed) > std::min(best_tilt, needed) + 1e-9)
         best = plan, best_tilt = reached, best_parameters = k;
       if (reached + parameters.tilt_check_step > needed) done = true;

@@ -2,6 +2,7 @@
 #include "decant/core/units.hpp"
 #include "decant/planners/grasp_planner.hpp"
 #include "decant/planners/pour_planner.hpp"
+#include "decant/planners/tipping_check.hpp"
 #include "planner_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -150,6 +151,59 @@ TEST(PourPlanner, ValidationWorldObstacleTheModelLacksFailsThePlan) {
   const PourPlan plan = planPour(context, request);
   EXPECT_EQ(plan.report.status, PlannerStatus::ValidationFailed) << plan.report.message;
   EXPECT_TRUE(plan.report.validation_body_a == "ghost" || plan.report.validation_body_b == "ghost");
+}
+
+// --- The tipping check (tipping_check.hpp) ------------------------------------------------------
+
+TEST(TippingCheck, FollowsTheTippingInStepsDeterministicallyAndWithinItsBounds) {
+  const SceneSetup setup("iiwa14_default");
+  PlannerContext context(setup.model);
+  const Situation held = heldSituation(setup);
+  context.setSituation(held);
+  PourRequest request;
+  request.stack.seed = 3;
+  const PourPlan plan = planPour(context, request);
+  ASSERT_TRUE(plan.report.ok()) << plan.report.message;
+  const TippingCheckParameters check;
+  const auto tilt = [&](double limit, std::uint64_t seed, const TippingCheckParameters& p) {
+    RandomStream seeds(seed);
+    return reachableTilt(context, held, plan, plan.pour_joints, limit, p, seeds);
+  };
+  const double half = tilt(1.0, 1, check);
+  EXPECT_GT(half, 0.5) << "the default scene's bowl is reached with the cup tipped well past the onset";
+  EXPECT_LE(half, 1.0 + 1e-9);
+  EXPECT_NEAR(half / check.tilt_step, std::round(half / check.tilt_step), 1e-6);  // whole steps
+  EXPECT_EQ(tilt(1.0, 1, check), half);                                            // same seeds, same answer
+  EXPECT_EQ(tilt(0.0, 1, check), 0.0);
+  // No joint may move more than path.max_joint_step per step: a tiny bound stops the first one.
+  TippingCheckParameters stiff = check;
+  stiff.path.max_joint_step = 1e-6;
+  EXPECT_EQ(tilt(1.0, 1, stiff), 0.0);
+  // Enough already: the plan's own arm configuration is kept.
+  PourPlan kept = plan;
+  RandomStream seeds(1);
+  EXPECT_EQ(bestArmForTipping(context, held, kept, 0.2, 1.0, check, seeds), half);
+  EXPECT_EQ(kept.pour_joints, plan.pour_joints);
+  EXPECT_EQ(kept.prepour_joints, plan.prepour_joints);
+}
+
+TEST(TippingCheck, NeedsAHeldSource) {
+  const SceneSetup setup("iiwa14_default");
+  PlannerContext context(setup.model);
+  Situation held = heldSituation(setup);
+  context.setSituation(held);
+  PourRequest request;
+  request.stack.seed = 3;
+  const PourPlan plan = planPour(context, request);
+  ASSERT_TRUE(plan.report.ok()) << plan.report.message;
+  held.source_in_tool.reset();
+  RandomStream seeds(1);
+  try {
+    reachableTilt(context, held, plan, plan.pour_joints, 1.0, {}, seeds);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), "held.source_in_tool");
+  }
 }
 
 }  // namespace

@@ -29,6 +29,7 @@
 #include "decant/model/container_model.hpp"
 #include "decant/model/inner_volume.hpp"
 #include "decant/model/material_model.hpp"
+#include "decant/planners/tipping_check.hpp"  // tippingFrame, turnOverTilt
 
 #include <Eigen/Core>
 
@@ -36,17 +37,6 @@
 #include <optional>
 
 namespace decant {
-
-/// The tipping frame of a pour edge given as PourPlan::source_edge (the lip frame in the source
-/// frame): that frame turned half a turn about its z. pour_planner.hpp turns the source's lip frame
-/// half a turn against the pouring frame, about whose +x tipping pours; turned back, a positive
-/// rotation about the result's x pours more, as RobotInterface::setPouringEdge expects.
-Pose tippingFrame(const Pose& source_edge);
-
-/// The tilt about `axis` (world, unit) that turns a container at world rotation `rotation` upside
-/// down (its z axis as low as the rotation can bring it; seed 001 §5.2.1's theta_max) [rad], in
-/// [0, pi]; pi when the axis is vertical.
-double turnOverTilt(const Eigen::Matrix3d& rotation, const Vec3& axis);
 
 /// Named constants of the onset controller; all ours (beyond the seeds).
 struct OnsetParameters {
