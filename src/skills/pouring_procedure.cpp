@@ -7,6 +7,7 @@
 #include "decant/collision/collision_request.hpp"
 #include "decant/model/inner_volume.hpp"
 #include "decant/planners/outcome.hpp"
+#include "decant/planners/tipping_check.hpp"
 #include "decant/skills/onset_controller.hpp"
 
 #include <chrono>

@@ -19,13 +19,14 @@ void appendJsonNumber(std::string& out, double value);
 /// Appends value as appendJsonNumber does, or null when it is NaN or infinite.
 void appendJsonNumberOrNull(std::string& out, double value);
 
+/// One member of a JSON object (below).
 struct JsonField;
 
 /// A parsed JSON value.
 struct JsonValue {
-  /// Which of the JSON types this is.
+  /// The JSON types.
   enum class Kind { Null, Bool, Number, String, Array, Object };
-  Kind kind = Kind::Null;
+  Kind kind = Kind::Null;                                ///< Which of them this value is.
   bool boolean = false;                                  ///< For Bool.
   double number = 0.0;                                   ///< For Number.
   std::string text;                                      ///< For String.
