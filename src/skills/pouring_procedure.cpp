@@ -392,8 +392,6 @@ struct PouringProcedure::Impl {
     retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
   }
 
-  /// The tilt flow control may need: where fill minus target would have flowed out, plus the
-  /// margin, or turned over for a material that may jam; at most turned over [rad].
   /// True when the material may jam in the source's opening (grains wider than 1/jam_ratio of it).
   bool mayJam() const {
     const MaterialModel& material = request.material;
@@ -401,6 +399,8 @@ struct PouringProcedure::Impl {
            material.grain_diameter * parameters.jam_ratio > situation.source.inner.mouth_opening;
   }
 
+  /// The tilt flow control may need: where fill minus target would have flowed out, plus the
+  /// margin, or turned over for a material that may jam; at most turned over [rad].
   double neededTilt(const PourPlan& plan) const {
     const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
     const double turned_over = turnOverTilt(plan.source_pose.linear(), edge.linear().col(0));
