@@ -13,23 +13,23 @@ public:
   /// Forwards to `inner`, which must outlive this robot.
   explicit ForwardingRobot(RobotInterface& inner) : inner_(inner) {}
 
-  int dof() const override;
-  Eigen::VectorXd jointPositions() const override;
-  Pose toolPose() const override;
-  double gripperOpening() const override;
-  bool holding() const override;
-  double time() const override;
-  MotionResult wait(double seconds) override;
-  MotionResult executeTrajectory(const JointTrajectory& trajectory) override;
-  MotionResult moveGripper(double opening) override;
-  void setPouringEdge(const Pose& edge_in_tool) override;
-  void commandPouring(const PouringCommand& command) override;
-  double pouringAngle() const override;
-  Pose edgePose() const override;
-  double pouredAmount() const override;
-  double flowRate() const override;
-  std::optional<double> heldMaterialMass() const override;
-  std::vector<FingertipSample> fingertips() const override;
+  int dof() const override;  ///< Forwarded to inner().
+  Eigen::VectorXd jointPositions() const override;  ///< Forwarded to inner().
+  Pose toolPose() const override;  ///< Forwarded to inner().
+  double gripperOpening() const override;  ///< Forwarded to inner().
+  bool holding() const override;  ///< Forwarded to inner().
+  double time() const override;  ///< Forwarded to inner().
+  MotionResult wait(double seconds) override;  ///< Forwarded to inner().
+  MotionResult executeTrajectory(const JointTrajectory& trajectory) override;  ///< Forwarded to inner().
+  MotionResult moveGripper(double opening) override;  ///< Forwarded to inner().
+  void setPouringEdge(const Pose& edge_in_tool) override;  ///< Forwarded to inner().
+  void commandPouring(const PouringCommand& command) override;  ///< Forwarded to inner().
+  double pouringAngle() const override;  ///< Forwarded to inner().
+  Pose edgePose() const override;  ///< Forwarded to inner().
+  double pouredAmount() const override;  ///< Forwarded to inner().
+  double flowRate() const override;  ///< Forwarded to inner().
+  std::optional<double> heldMaterialMass() const override;  ///< Forwarded to inner().
+  std::vector<FingertipSample> fingertips() const override;  ///< Forwarded to inner().
 
 protected:
   /// The robot calls are forwarded to.
