@@ -1,7 +1,10 @@
 #include "decant/tactile/mass_calibration.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/units.hpp"
+#include "decant/tactile/mass_estimator.hpp"
 
+#include <Eigen/Cholesky>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -10,6 +13,12 @@
 #include <sstream>
 
 namespace decant {
+
+bool FingertipCorrection::isIdentity() const {
+  for (const auto& m : matrices)
+    if (m != Eigen::Matrix3d::Identity()) return false;
+  return true;
+}
 
 MassCalibration MassCalibration::seedThesis() {
   MassCalibration c;
@@ -28,6 +37,15 @@ std::string MassCalibration::toYaml() const {
       << "b_kg: " << b << "\n"
       << "r_squared: " << r_squared << "\n"
       << "lifts: " << lifts << "\n";
+  if (!fingertip.isIdentity()) {
+    out << "# per-finger corrections of the tared fingertip forces (thumb, index, middle), row-major\n"
+        << "fingertip_correction:\n";
+    for (const auto& m : fingertip.matrices) {
+      out << "  - [";
+      for (int k = 0; k < 9; ++k) out << (k ? ", " : "") << m(k / 3, k % 3);
+      out << "]\n";
+    }
+  }
   return out.str();
 }
 
@@ -56,7 +74,7 @@ MassCalibration MassCalibration::fromYaml(const std::string& text) {
   };
   for (const auto& entry : root) {
     const std::string key = entry.first.as<std::string>();
-    if (key != "a" && key != "b_kg" && key != "r_squared" && key != "lifts")
+    if (key != "a" && key != "b_kg" && key != "r_squared" && key != "lifts" && key != "fingertip_correction")
       throw Error("mass calibration: unknown field '" + key + "'");
   }
   MassCalibration c;
@@ -65,6 +83,30 @@ MassCalibration MassCalibration::fromYaml(const std::string& text) {
   c.r_squared = number("r_squared", false, 1.0);
   c.lifts = static_cast<int>(number("lifts", false, 0.0));
   if (!(c.a > 0.0)) throw Error("mass calibration: field 'a' must be positive");
+  if (const YAML::Node node = root["fingertip_correction"]) {
+    const std::string field = "mass calibration: field 'fingertip_correction'";
+    if (!node.IsSequence() || node.size() != static_cast<std::size_t>(kHandFingers))
+      throw Error(field + " must list three matrices (thumb, index, middle)");
+    for (int i = 0; i < kHandFingers; ++i) {
+      const YAML::Node row = node[static_cast<std::size_t>(i)];
+      const std::string entry = field + " entry " + std::to_string(i);
+      if (!row.IsSequence() || row.size() != 9) throw Error(entry + " must hold 9 numbers (row-major 3x3)");
+      Eigen::Matrix3d& m = c.fingertip.matrices[static_cast<std::size_t>(i)];
+      for (int k = 0; k < 9; ++k) {
+        double v = 0.0;
+        try {
+          v = row[static_cast<std::size_t>(k)].as<double>();
+        } catch (const YAML::Exception&) {
+          throw Error(entry + " value " + std::to_string(k) + " is not a number");
+        }
+        if (!std::isfinite(v)) throw Error(entry + " value " + std::to_string(k) + " is not finite");
+        m(k / 3, k % 3) = v;
+      }
+      // A correction is a small change of the sensor's sensitivity; a singular or reflecting one is a
+      // corrupt file, not a calibration.
+      if (!(m.determinant() > 0.1)) throw Error(entry + " is singular or reflecting (determinant <= 0.1)");
+    }
+  }
   return c;
 }
 
@@ -87,7 +129,20 @@ MassCalibration MassCalibration::load(const std::string& path) {
   }
 }
 
-MassCalibration fitMassCalibration(const std::vector<CalibrationLift>& lifts) {
+double correctedRawMass(const FingertipCorrection& correction, const std::array<Vec3, kHandFingers>& tared,
+                        const std::array<double, kHandFingers>& contact_angle, const Eigen::Matrix3d& hand_to_world) {
+  double sum = 0.0;
+  for (int i = 0; i < kHandFingers; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    sum += verticalForce(correction.matrices[k] * tared[k], fingerRole(i), contact_angle[k], hand_to_world);
+  }
+  return std::abs(sum) / kGravity;  // seed 000 eq. (2.1)
+}
+
+namespace {
+
+/// Seed 000 eq. (2.2): ordinary least squares of known on raw mass.
+MassCalibration fitLine(const std::vector<CalibrationLift>& lifts) {
   require(lifts.size() >= 2, "lifts", "needs at least two lifts");
   double sx = 0.0, sy = 0.0;
   for (const auto& lift : lifts) {
@@ -118,13 +173,81 @@ MassCalibration fitMassCalibration(const std::vector<CalibrationLift>& lifts) {
   return c;
 }
 
-void MassCalibrator::beginLift(double known_mass) {
+/// Ridge least squares of the per-finger corrections: each hold gives three equations (the world
+/// components of sum_i R F_i C_i f_i = m g e_z), linear in the 27 entries of C_thumb, C_index,
+/// C_middle; the prior C_i = I with standard deviation prior_std keeps directions the holds do not
+/// excite at the identity.
+FingertipCorrection fitCorrection(const std::vector<CalibrationLift>& lifts, const CalibrationFitParameters& p) {
+  constexpr int kUnknowns = 9 * kHandFingers;
+  using Matrix = Eigen::Matrix<double, kUnknowns, kUnknowns>;
+  using Vector = Eigen::Matrix<double, kUnknowns, 1>;
+  Matrix normal = Matrix::Zero();
+  Vector rhs = Vector::Zero();
+  for (const auto& lift : lifts) {
+    const HoldForces& h = *lift.forces;
+    Eigen::Matrix<double, 3, kUnknowns> row;
+    for (int i = 0; i < kHandFingers; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const Eigen::Matrix3d a = h.hand_to_world * fingertipToHand(fingerRole(i), h.contact_angle[k]);
+      // A C f = A (f^T kron I3) vec(C), vec column-major: column c of C multiplies f[c].
+      for (int c = 0; c < 3; ++c) row.block<3, 3>(0, 9 * i + 3 * c) = a * h.force[k][c];
+    }
+    const Vec3 target(0.0, 0.0, lift.known_mass * kGravity);
+    normal += row.transpose() * row;
+    rhs += row.transpose() * target;
+  }
+  const double weight = (p.residual_std * p.residual_std) / (p.prior_std * p.prior_std);
+  Vector prior = Vector::Zero();
+  for (int i = 0; i < kHandFingers; ++i)
+    for (int d = 0; d < 3; ++d) prior[9 * i + 3 * d + d] = 1.0;
+  normal += weight * Matrix::Identity();
+  rhs += weight * prior;
+  const Vector x = normal.ldlt().solve(rhs);
+  require(x.allFinite(), "lifts", "the fingertip correction fit is singular");
+  FingertipCorrection out;
+  for (int i = 0; i < kHandFingers; ++i)
+    for (int c = 0; c < 3; ++c) out.matrices[static_cast<std::size_t>(i)].col(c) = x.segment<3>(9 * i + 3 * c);
+  return out;
+}
+
+}  // namespace
+
+MassCalibration fitMassCalibration(const std::vector<CalibrationLift>& lifts, const CalibrationFitParameters& parameters) {
+  require(std::isfinite(parameters.prior_std) && parameters.prior_std > 0.0, "parameters",
+          "prior_std must be positive");
+  require(std::isfinite(parameters.residual_std) && parameters.residual_std > 0.0, "parameters",
+          "residual_std must be positive");
+  if (parameters.method == CalibrationMethod::SeedLinear) return fitLine(lifts);
+  require(lifts.size() >= 2, "lifts", "needs at least two lifts");
+  for (std::size_t k = 0; k < lifts.size(); ++k) {
+    const auto& f = lifts[k].forces;
+    const std::string name = "lifts[" + std::to_string(k) + "]";
+    if (!f) throw InvalidArgument(name, "has no recorded forces (feed MassCalibrator::addSample(const MassEstimate&))");
+    bool finite = f->hand_to_world.allFinite();
+    for (int i = 0; i < kHandFingers; ++i)
+      finite = finite && f->force[static_cast<std::size_t>(i)].allFinite() && std::isfinite(f->contact_angle[static_cast<std::size_t>(i)]);
+    if (!finite) throw InvalidArgument(name, "forces, contact angles and orientation must be finite");
+  }
+  const FingertipCorrection correction = fitCorrection(lifts, parameters);
+  std::vector<CalibrationLift> corrected = lifts;
+  for (auto& lift : corrected)
+    lift.raw_mass = correctedRawMass(correction, lift.forces->force, lift.forces->contact_angle, lift.forces->hand_to_world);
+  MassCalibration c = fitLine(corrected);
+  c.fingertip = correction;
+  return c;
+}
+
+void MassCalibrator::beginLift(double known_mass, const Eigen::Matrix3d& hand_to_world) {
   require(std::isfinite(known_mass) && known_mass > 0.0, "known_mass", "must be positive");
+  require(hand_to_world.allFinite() && (hand_to_world.transpose() * hand_to_world - Eigen::Matrix3d::Identity()).norm() < 1e-6,
+          "hand_to_world", "must be a rotation");
   require(!active_, "known_mass", "a lift is already in progress; call endLift() first");
   active_ = true;
   known_ = known_mass;
   sum_ = 0.0;
-  count_ = 0;
+  count_ = force_count_ = 0;
+  forces_ = HoldForces();
+  forces_.hand_to_world = hand_to_world;
 }
 
 void MassCalibrator::addSample(double raw_mass) {
@@ -137,11 +260,40 @@ void MassCalibrator::addSample(double raw_mass) {
   ++count_;
 }
 
+void MassCalibrator::addSample(const MassEstimate& estimate) {
+  require(active_, "estimate", "no lift in progress; call beginLift() first");
+  bool finite = std::isfinite(estimate.raw_mass);
+  for (int i = 0; i < kHandFingers; ++i)
+    finite = finite && estimate.tared_force[static_cast<std::size_t>(i)].allFinite() &&
+             std::isfinite(estimate.contact_angle[static_cast<std::size_t>(i)]);
+  if (!finite) {
+    ++rejected_;
+    return;
+  }
+  sum_ += estimate.raw_mass;
+  ++count_;
+  for (int i = 0; i < kHandFingers; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    forces_.force[k] += estimate.tared_force[k];
+    forces_.contact_angle[k] += estimate.contact_angle[k];
+  }
+  ++force_count_;
+}
+
 void MassCalibrator::endLift() {
   require(active_, "lift", "no lift in progress");
   active_ = false;
   require(count_ > 0, "lift", "had no valid sample");
-  lifts_.push_back({known_, sum_ / static_cast<double>(count_)});
+  CalibrationLift lift(known_, sum_ / static_cast<double>(count_));
+  if (force_count_ == count_) {  // every sample carried forces: the hold's means
+    HoldForces mean = forces_;
+    for (int i = 0; i < kHandFingers; ++i) {
+      mean.force[static_cast<std::size_t>(i)] /= static_cast<double>(force_count_);
+      mean.contact_angle[static_cast<std::size_t>(i)] /= static_cast<double>(force_count_);
+    }
+    lift.forces = mean;
+  }
+  lifts_.push_back(lift);
 }
 
 }  // namespace decant

@@ -1,7 +1,6 @@
 #include "decant/tactile/mass_estimator.hpp"
 
 #include "decant/core/error.hpp"
-#include "decant/core/units.hpp"
 
 #include <cmath>
 #include <limits>
@@ -32,6 +31,8 @@ MassEstimator::MassEstimator(MassEstimatorParameters parameters)
   require(std::isfinite(parameters_.calibration.a) && parameters_.calibration.a > 0.0 &&
               std::isfinite(parameters_.calibration.b),
           "calibration", "a must be positive and b finite");
+  for (const auto& m : parameters_.calibration.fingertip.matrices)
+    require(m.allFinite(), "calibration", "fingertip correction matrices must be finite");
   offsets_.fill(Vec3::Zero());
 }
 
@@ -69,16 +70,22 @@ void MassEstimator::tare(const std::vector<std::array<FingertipSample, kHandFing
   for (int i = 0; i < kHandFingers; ++i) offsets_[static_cast<std::size_t>(i)] = sum[static_cast<std::size_t>(i)] / count[static_cast<std::size_t>(i)];
 }
 
+void MassEstimator::prepare(const std::array<FingertipSample, kHandFingers>& samples, double pulse,
+                            std::array<Vec3, kHandFingers>& tared, std::array<double, kHandFingers>& angle) const {
+  for (int i = 0; i < kHandFingers; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const FingertipSample& s = samples[k];
+    angle[k] = s.contact_angle ? *s.contact_angle : parameters_.contact_angles.angle(fingerRole(i), pulse);
+    tared[k] = s.force - offsets_[k];
+  }
+}
+
 double MassEstimator::rawMass(const std::array<FingertipSample, kHandFingers>& samples, double pulse,
                               const Eigen::Matrix3d& hand_to_world) const {
-  double sum = 0.0;
-  for (int i = 0; i < kHandFingers; ++i) {
-    const FingertipSample& s = samples[static_cast<std::size_t>(i)];
-    const FingerRole role = fingerRole(i);
-    const double angle = s.contact_angle ? *s.contact_angle : parameters_.contact_angles.angle(role, pulse);
-    sum += verticalForce(s.force - offsets_[static_cast<std::size_t>(i)], role, angle, hand_to_world);
-  }
-  return std::abs(sum) / kGravity;  // seed 000 eq. (2.1)
+  std::array<Vec3, kHandFingers> tared;
+  std::array<double, kHandFingers> angle{};
+  prepare(samples, pulse, tared, angle);
+  return correctedRawMass(parameters_.calibration.fingertip, tared, angle, hand_to_world);  // seed 000 eq. (2.1)
 }
 
 MassEstimate MassEstimator::update(const std::array<FingertipSample, kHandFingers>& samples, double pulse,
@@ -94,11 +101,14 @@ MassEstimate MassEstimator::update(const std::array<FingertipSample, kHandFinger
   const bool usable = severity(e.status) <= severity(SensorStatus::Dropped);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (usable) {
-    e.raw_mass = rawMass(samples, pulse, hand_to_world);
+    prepare(samples, pulse, e.tared_force, e.contact_angle);
+    e.raw_mass = correctedRawMass(parameters_.calibration.fingertip, e.tared_force, e.contact_angle, hand_to_world);
     e.object_mass = parameters_.calibration.apply(e.raw_mass);  // seed 000 eq. (2.2)
     e.filtered_object_mass = filter_->update(e.time, e.object_mass);
   } else {
     e.raw_mass = e.object_mass = nan;
+    e.tared_force.fill(Vec3::Constant(nan));
+    e.contact_angle.fill(nan);
     // A faulty tick is never trusted: the filter only predicts, and the time stamp is not used
     // when it went backwards.
     e.filtered_object_mass = e.status == SensorStatus::OutOfOrder ? filter_->value() : filter_->skip(e.time);

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 namespace decant {
 namespace {
 
@@ -99,6 +101,62 @@ TEST(TrxHandSim, MaterialMassFallsAndTheEstimatorFollowsDuringOutflow) {
   EXPECT_NEAR(first_mass, 0.2, 0.01);
   EXPECT_LT(hand.truth().material_mass, 0.01);
   EXPECT_NEAR(estimator.last().material_mass, hand.truth().material_mass, 0.01);
+}
+
+TEST(TrxHandSim, TiltedHoldsCalibrateTheFingertipsWhereEquation22Cannot) {
+  // Seed 2's sensors have gain and cross-talk errors that a line (eq. 2.2) fitted upright leaves as
+  // grams at a tilt; the fingertip correction fitted from holds at 0-150 deg removes them.
+  TrxHandSim hand(TrxHandSimParameters{}, 2);
+  const auto unloaded = hand.unloadedSamples(1000);
+  /// Holds `mass` at `tilt` with a fixed squeeze, 0.3 s to settle and 0.5 s recorded (into the
+  /// calibrator when there is one); returns the estimator's mean object mass over the record.
+  auto hold = [&](double mass, double tilt, double squeeze, MassCalibrator* calibrator, MassEstimator& estimator) {
+    hand.setContainer(bottle(mass - 0.06));
+    hand.movePulse(-hand.pulse());
+    hand.movePulse(pulseFor(hand, squeeze));
+    hand.setLift(0.02);
+    hand.setTilt(tilt);
+    for (int i = 0; i < 300; ++i) hand.step(1e-3);
+    if (calibrator) calibrator->beginLift(mass, hand.handToWorld());
+    double sum = 0.0;
+    for (int i = 0; i < 500; ++i) {
+      const MassEstimate e = estimator.update(hand.step(1e-3), hand.pulse(), hand.handToWorld());
+      if (calibrator) calibrator->addSample(e);
+      sum += e.object_mass;
+    }
+    if (calibrator) calibrator->endLift();
+    EXPECT_FALSE(hand.truth().dropped);
+    return sum / 500.0;
+  };
+  MassEstimator raw;
+  raw.tare(unloaded);
+  MassCalibrator calibrator;
+  std::vector<CalibrationLift> upright;
+  for (double mass : {0.1, 0.2, 0.3})
+    for (double squeeze : {0.0015, 0.0025})
+      for (double tilt_deg : {0.0, 30.0, 60.0, 90.0, 120.0, 150.0}) {
+        hold(mass, deg2rad(tilt_deg), squeeze, &calibrator, raw);
+        if (tilt_deg == 0.0) upright.push_back(calibrator.lifts().back());
+      }
+  CalibrationFitParameters fit;
+  fit.method = CalibrationMethod::FingertipCorrection;
+  MassEstimatorParameters ours, seed;
+  ours.calibration = calibrator.fit(fit);
+  seed.calibration = fitMassCalibration(upright);
+  EXPECT_FALSE(ours.calibration.fingertip.isIdentity());
+  // A fresh mass, grip and tilt that no calibration hold used.
+  double worst_ours = 0.0, worst_seed = 0.0;
+  for (double tilt_deg : {0.0, 75.0, 135.0}) {
+    MassEstimator a(ours), b(seed);
+    a.tare(unloaded);
+    b.tare(unloaded);
+    worst_ours = std::max(worst_ours, std::abs(hold(0.23, deg2rad(tilt_deg), 0.002, nullptr, a) - 0.23));
+    worst_seed = std::max(worst_seed, std::abs(hold(0.23, deg2rad(tilt_deg), 0.002, nullptr, b) - 0.23));
+  }
+  EXPECT_LT(worst_ours, 1e-3);
+  EXPECT_GT(worst_seed, 3e-3);
+  std::cout << "fresh holds, worst error: fingertip correction " << 1e3 * worst_ours << " g, eq. (2.2) alone "
+            << 1e3 * worst_seed << " g\n";
 }
 
 TEST(TrxHandSim, InjectedFaultsAreCaughtByTheMonitor) {

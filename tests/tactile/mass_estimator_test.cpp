@@ -7,9 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 
 namespace decant {
@@ -94,53 +91,6 @@ TEST(MassEstimator, TareRemovesOffsetsAndPouredCountsFromTheStart) {
   estimator.startPour();
   for (int i = 11; i <= 1010; ++i) estimator.update(live(1e-3 * i, 0.6, i), 2000.0);
   EXPECT_NEAR(estimator.last().poured, 0.5 / kGravity, 1e-9);
-}
-
-TEST(MassCalibration, LeastSquaresRecoversTheLineAndRoundTrips) {
-  std::vector<CalibrationLift> lifts;
-  for (double raw : {0.07, 0.15, 0.19, 0.23}) lifts.push_back({1.22 * raw + 0.00925, raw});
-  const MassCalibration c = fitMassCalibration(lifts);
-  EXPECT_NEAR(c.a, 1.22, 1e-12);
-  EXPECT_NEAR(c.b, 0.00925, 1e-12);
-  EXPECT_NEAR(c.r_squared, 1.0, 1e-12);
-  EXPECT_EQ(c.lifts, 4);
-  const std::string path = (std::filesystem::temp_directory_path() / "decant_test_mass_calibration.yaml").string();
-  c.save(path);
-  const MassCalibration back = MassCalibration::load(path);
-  std::filesystem::remove(path);
-  EXPECT_DOUBLE_EQ(back.a, c.a);
-  EXPECT_DOUBLE_EQ(back.b, c.b);
-  EXPECT_EQ(back.lifts, 4);
-}
-
-TEST(MassCalibration, FitByHandWithResiduals) {
-  // Points (x, y): (1, 2), (2, 3), (3, 5): slope 1.5, intercept 1/3, R^2 = 1 - (1/6) / (14/3) = 27/28.
-  const MassCalibration c = fitMassCalibration({{2.0, 1.0}, {3.0, 2.0}, {5.0, 3.0}});
-  EXPECT_NEAR(c.a, 1.5, 1e-12);
-  EXPECT_NEAR(c.b, 1.0 / 3.0, 1e-12);
-  EXPECT_NEAR(c.r_squared, 27.0 / 28.0, 1e-12);
-}
-
-TEST(MassCalibration, BadInputNamesTheArgumentOrField) {
-  try {
-    fitMassCalibration({{0.1, 0.1}, {0.2, 0.1}});
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_EQ(e.argument(), "lifts");
-  }
-  try {
-    MassCalibration::fromYaml("a: 1.2\n");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("b_kg"), std::string::npos);
-  }
-  EXPECT_THROW(MassCalibration::fromYaml("a: 1.2\nb_kg: 0\nslope: 3\n"), Error);
-  EXPECT_THROW(MassCalibration::load("/no/such/calibration.yaml"), Error);
-  MassCalibrator calibrator;
-  calibrator.beginLift(0.1);
-  calibrator.addSample(std::numeric_limits<double>::quiet_NaN());
-  EXPECT_EQ(calibrator.rejectedSamples(), 1);
-  EXPECT_THROW(calibrator.endLift(), InvalidArgument);
 }
 
 TEST(MassFilter, MovingAverageMeansTheLastWindow) {

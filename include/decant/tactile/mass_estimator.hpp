@@ -46,6 +46,10 @@ struct MassEstimate {
   double poured = 0.0;
   /// Rate of change of the material mass [kg/s] (0 for the moving average).
   double material_rate = 0.0;
+  /// Tared fingertip forces before the fingertip correction [N] (NaN on a faulty tick).
+  std::array<Vec3, kHandFingers> tared_force{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  /// Contact angles used for this tick [rad] (from the samples or the pulse regressions).
+  std::array<double, kHandFingers> contact_angle{};
 };
 
 /// Streams fingertip samples into mass estimates; one instance per grasp.
@@ -67,7 +71,8 @@ public:
   /// Restarts the filter (e.g. after a regrasp); keeps calibration and tare.
   void resetFilter();
 
-  /// Seed 000 eq. (2.1) for one set of samples without filtering or monitoring [kg].
+  /// Seed 000 eq. (2.1), with the calibration's fingertip correction, for one set of samples
+  /// without filtering or monitoring [kg].
   double rawMass(const std::array<FingertipSample, kHandFingers>& samples, double pulse,
                  const Eigen::Matrix3d& hand_to_world = Eigen::Matrix3d::Identity()) const;
   /// The last estimate.
@@ -78,6 +83,10 @@ public:
   const std::array<Vec3, kHandFingers>& offsets() const noexcept { return offsets_; }
 
 private:
+  /// The tared forces and the contact angles (from the samples, else the regressions) of a tick.
+  void prepare(const std::array<FingertipSample, kHandFingers>& samples, double pulse,
+               std::array<Vec3, kHandFingers>& tared, std::array<double, kHandFingers>& angle) const;
+
   MassEstimatorParameters parameters_;
   std::unique_ptr<MassFilter> filter_;
   std::array<SensorMonitor, kHandFingers> monitors_;
