@@ -1,9 +1,11 @@
 // `decant bench tactile`: the tactile layer against its simulated hands (issue 6).
-// - mass: a calibration run (lifts of 100, 200, 250, 300 g, three each, seed 000 §4.2), the static
-//   error of fresh lifts with the saved calibration, and the error while pouring red beans 200 g,
-//   rice 200 g and coffee powder 100 g from a 60 g rigid bottle at 8 deg/s (seed 000 §4.2), per
-//   phase (initial / outflow / poured, from the simulator's truth), for the seed's 1000-sample
-//   moving average and for our Kalman filter. Grip by seed 000 Algorithm 1 throughout.
+// - mass: a calibration run (lifts of 100, 200, 250, 300 g, three each, seed 000 §4.2, each held at
+//   0-150 deg for our fingertip correction), the static error of fresh lifts with the saved
+//   calibration, and the error while pouring red beans 200 g, rice 200 g and coffee powder 100 g
+//   from a 60 g rigid bottle at 8 deg/s (seed 000 §4.2), per phase (initial / outflow / poured, from
+//   the simulator's truth). Ours (Kalman filter, fingertip correction) is the scored figure; the
+//   seed's 1000-sample moving average and the seed's upright eq. (2.2) calibration alone run on the
+//   same samples for comparison. Grip by seed 000 Algorithm 1 throughout.
 // - grasp: seed 002's 18 objects x 6 positions x 3 trials, open loop versus reactive, and as a check
 //   the same number of trials on objects and positions redrawn from a separate stream (held_out).
 // - rigidity: seed 004's objects, S_o, classification accuracy and the seed's orderings.
@@ -59,6 +61,10 @@ const double kCalibrationMasses[] = {0.100, 0.200, 0.250, 0.300};
 constexpr double kCalibrationContainer = 0.076;
 /// Seed 000 §4.2: the rigid bottle [kg].
 constexpr double kBottleMass = 0.060;
+/// Ours: the tilts at which each calibration lift is held (the pour's range, 0-150 deg) and the
+/// rate at which the hand turns between them.
+const double kCalibrationTilts[] = {0.0, deg2rad(30.0), deg2rad(60.0), deg2rad(90.0), deg2rad(120.0), deg2rad(150.0)};
+constexpr double kCalibrationTiltRate = deg2rad(30.0);
 
 /// Grip regulation bounds for the rigid bottle (seed 000 §3.3: stiff objects at the top of the ranges).
 GripRegulatorParameters bottleGrip() {
@@ -68,15 +74,15 @@ GripRegulatorParameters bottleGrip() {
   return p;
 }
 
-/// One grasp of the hand by Algorithm 1 with the estimator fed alongside.
+/// One grasp of the hand by Algorithm 1; the caller feeds its estimators from the samples.
 struct GraspLoop {
   TrxHandSim& hand;
   GripRegulator regulator;
-  MassEstimator* estimator;
   double lift = 0.0;
   bool failed = false;
 
-  /// Runs for `seconds` with the tilt given by `tilt(t)`; calls `sink` after each estimator tick.
+  /// Runs for `seconds` with the tilt given by `tilt(t)`; calls `sink(samples)` after each tick
+  /// whose three samples all arrived.
   template <typename Tilt, typename Sink>
   void run(double seconds, Tilt tilt, Sink sink) {
     const double end = hand.time() + seconds;
@@ -92,79 +98,120 @@ struct GraspLoop {
         lift = std::min(kLiftHeight, lift + kLiftSpeed * kDt);
         hand.setLift(lift);
       }
-      if (estimator) {
-        const MassEstimate e = estimator->update(samples, hand.pulse(), hand.handToWorld());
-        sink(e);
-      }
+      sink(samples);
     }
+  }
+  /// Runs for `seconds` at a fixed tilt without feeding anything.
+  void hold(double seconds, double tilt) {
+    run(seconds, [&](double) { return tilt; }, [](const auto&) {});
   }
 };
 
-/// Grasps `container` from the open hand: tare, Algorithm 1's identification, then `hold` seconds.
-GraspLoop startGrasp(TrxHandSim& hand, HeldContainer container, MassEstimator* estimator) {
+/// Grasps `container` from the open hand: every estimator is tared from the same unloaded samples,
+/// then the hand closes to 2 mm before contact; Algorithm 1 starts with the first run().
+GraspLoop startGrasp(TrxHandSim& hand, HeldContainer container, const std::vector<MassEstimator*>& estimators) {
   while (hand.pulse() > 0) hand.movePulse(-1);
   hand.setLift(0.0);
   hand.setTilt(0.0);
-  if (estimator) estimator->tare(hand.unloadedSamples(200));
+  const auto unloaded = hand.unloadedSamples(1000);
+  for (MassEstimator* e : estimators) e->tare(unloaded);
   const double diameter = container.diameter;
   hand.setContainer(std::move(container));
   // Move quickly to 2 mm before contact (the executive knows the container's size).
   const double gap_per_pulse = (hand.parameters().open_gap - hand.parameters().closed_gap) / kHandPulseMax;
   const int pre = static_cast<int>((hand.parameters().open_gap - diameter - 0.002) / gap_per_pulse);
   hand.movePulse(std::max(0, pre));
-  return GraspLoop{hand, GripRegulator(bottleGrip()), estimator};
+  return GraspLoop{hand, GripRegulator(bottleGrip())};
 }
 
+/// The calibration container holding `mass` [kg] in all (seed 000 §4.2: a container of weights).
+HeldContainer calibrationContainer(double mass) {
+  HeldContainer c;
+  c.mass = kCalibrationContainer;
+  c.payload = mass - kCalibrationContainer;
+  return c;
+}
+
+/// The calibrations the bench compares and the static error of each on fresh lifts.
 struct CalibrationOutcome {
+  /// Ours: the fingertip correction from holds at every calibration tilt, then eq. (2.2).
   MassCalibration calibration;
-  std::vector<double> static_errors_g;
+  /// The seed's: eq. (2.2) alone, fitted on the upright holds of the same lifts.
+  MassCalibration seed_calibration;
+  std::vector<double> static_errors_g, seed_static_errors_g;
   std::map<int, double> max_error_by_mass_g;
   int failed = 0;
 };
 
 CalibrationOutcome calibrateAndTest(TrxHandSim& hand, int trials, const std::string& path) {
   CalibrationOutcome out;
+  // The routine a user runs once: each known mass lifted `trials` times and, in each lift, held
+  // still for 1 s at every calibration tilt (the pour's range), after 0.5 s to settle.
   MassCalibrator calibrator;
   MassEstimatorParameters ep;
   ep.container_mass = kCalibrationContainer;
+  std::vector<bool> upright;
   for (double mass : kCalibrationMasses)
     for (int t = 0; t < trials; ++t) {
       MassEstimator estimator(ep);
-      HeldContainer c;
-      c.mass = kCalibrationContainer;
-      c.payload = mass - kCalibrationContainer;
-      c.diameter = 0.064;
-      GraspLoop loop = startGrasp(hand, c, &estimator);
-      loop.run(3.0, [](double) { return 0.0; }, [](const MassEstimate&) {});  // identification and settling
-      calibrator.beginLift(mass);
-      loop.run(2.0, [](double) { return 0.0; }, [&](const MassEstimate& e) { calibrator.addSample(e.raw_mass); });
-      calibrator.endLift();
+      GraspLoop loop = startGrasp(hand, calibrationContainer(mass), {&estimator});
+      loop.hold(3.0, 0.0);  // identification and settling
+      double tilt = 0.0;
+      for (double target : kCalibrationTilts) {
+        while (tilt < target - 1e-12) {
+          tilt = std::min(target, tilt + kCalibrationTiltRate * kDt);
+          loop.hold(kDt, tilt);
+        }
+        loop.hold(0.5, tilt);
+        calibrator.beginLift(mass, hand.handToWorld());
+        loop.run(1.0, [&](double) { return tilt; }, [&](const auto& samples) {
+          calibrator.addSample(estimator.update(samples, hand.pulse(), hand.handToWorld()));
+        });
+        calibrator.endLift();
+        upright.push_back(target == 0.0);
+      }
       if (loop.failed) ++out.failed;
     }
-  const MassCalibration fitted = calibrator.fit();
-  fitted.save(path);  // the user's one-time routine: fit, save, load at start-up
+  CalibrationFitParameters fit;
+  fit.method = CalibrationMethod::FingertipCorrection;
+  calibrator.fit(fit).save(path);  // the user's one-time routine: fit, save, load at start-up
   out.calibration = MassCalibration::load(path);
-  ep.calibration = out.calibration;
+  std::vector<CalibrationLift> upright_lifts;
+  for (std::size_t k = 0; k < upright.size(); ++k)
+    if (upright[k]) upright_lifts.push_back(calibrator.lifts()[k]);
+  out.seed_calibration = fitMassCalibration(upright_lifts);
+
+  // Fresh upright lifts, both calibrations on the same samples.
+  MassEstimatorParameters ours = ep, seed = ep;
+  ours.calibration = out.calibration;
+  seed.calibration = out.seed_calibration;
   for (double mass : kCalibrationMasses)
     for (int t = 0; t < trials; ++t) {
-      MassEstimator estimator(ep);
-      HeldContainer c;
-      c.mass = kCalibrationContainer;
-      c.payload = mass - kCalibrationContainer;
-      GraspLoop loop = startGrasp(hand, c, &estimator);
-      loop.run(3.0, [](double) { return 0.0; }, [](const MassEstimate&) {});
-      double sum = 0.0;
-      int n = 0;
-      loop.run(1.0, [](double) { return 0.0; }, [&](const MassEstimate& e) {
-        if (std::isfinite(e.filtered_object_mass)) {
+      MassEstimator estimator(ours), seed_estimator(seed);
+      GraspLoop loop = startGrasp(hand, calibrationContainer(mass), {&estimator, &seed_estimator});
+      /// Mean filtered object mass over the scored second of one estimator.
+      struct Mean {
+        double sum = 0.0;
+        int n = 0;
+        void add(const MassEstimate& e) {
+          if (!std::isfinite(e.filtered_object_mass)) return;
           sum += e.filtered_object_mass;
           ++n;
         }
+        double errorG(double truth) const { return 1e3 * std::abs(sum / std::max(1, n) - truth); }
+      } mean, seed_mean;
+      const double scored_from = hand.time() + 3.0;  // identification and settling first
+      loop.run(4.0, [](double) { return 0.0; }, [&](const auto& samples) {
+        const MassEstimate e = estimator.update(samples, hand.pulse(), hand.handToWorld());
+        const MassEstimate es = seed_estimator.update(samples, hand.pulse(), hand.handToWorld());
+        if (hand.time() < scored_from) return;
+        mean.add(e);
+        seed_mean.add(es);
       });
-      const double error_g = 1e3 * std::abs(sum / std::max(1, n) - mass);
-      out.static_errors_g.push_back(error_g);
-      int key = static_cast<int>(std::lround(mass * 1e3));
-      out.max_error_by_mass_g[key] = std::max(out.max_error_by_mass_g[key], error_g);
+      out.static_errors_g.push_back(mean.errorG(mass));
+      out.seed_static_errors_g.push_back(seed_mean.errorG(mass));
+      const int key = static_cast<int>(std::lround(mass * 1e3));
+      out.max_error_by_mass_g[key] = std::max(out.max_error_by_mass_g[key], out.static_errors_g.back());
       if (loop.failed) ++out.failed;
     }
   return out;
@@ -175,12 +222,16 @@ struct PhaseErrors {
 };
 
 struct PourOutcome {
-  std::map<std::string, std::map<std::string, std::map<std::string, PhaseErrors>>> errors;  // material -> filter -> phase
+  std::map<std::string, std::map<std::string, std::map<std::string, PhaseErrors>>> errors;  // material -> estimator -> phase
   int failed = 0;
   double poured_fraction = 0.0;
 };
 
-void pour(TrxHandSim& hand, const MassCalibration& calibration, const GranularMaterial& material, double amount,
+/// The estimators each pour runs on the same samples: ours (Kalman filter, fingertip-corrected
+/// calibration), the seed's filter with our calibration, and our filter with the seed's calibration.
+constexpr const char* kPourEstimators[] = {"kalman", "moving_average", "seed_calibration"};
+
+void pour(TrxHandSim& hand, const CalibrationOutcome& cal, const GranularMaterial& material, double amount,
           PourOutcome& out) {
   ScriptedOutflowParameters op;
   op.initial_mass = amount;
@@ -189,22 +240,21 @@ void pour(TrxHandSim& hand, const MassCalibration& calibration, const GranularMa
   c.mass = kBottleMass;
   c.outflow = outflow;
   MassEstimatorParameters ep;
-  ep.calibration = calibration;
+  ep.calibration = cal.calibration;
   ep.container_mass = kBottleMass;
   ep.filter = MassFilterKind::Kalman;
   MassEstimator kalman(ep);
-  GraspLoop loop = startGrasp(hand, c, &kalman);
-  // The seed's filter sees the same samples and the same tare.
   ep.filter = MassFilterKind::MovingAverage;
   MassEstimator average(ep);
-  std::vector<std::array<FingertipSample, kHandFingers>> tare_tick(1);
-  for (int i = 0; i < kHandFingers; ++i) tare_tick[0][static_cast<std::size_t>(i)].force = kalman.offsets()[static_cast<std::size_t>(i)];
-  average.tare(tare_tick);
-  // Identification and regulation before the pour (not scored); the moving average is fed too.
-  loop.estimator = nullptr;
-  loop.run(3.0, [](double) { return 0.0; }, [](const MassEstimate&) {});
+  ep.filter = MassFilterKind::Kalman;
+  ep.calibration = cal.seed_calibration;
+  MassEstimator seed_calibration(ep);
+  std::array<MassEstimator*, 3> estimators{&kalman, &average, &seed_calibration};
+  GraspLoop loop = startGrasp(hand, c, {estimators.begin(), estimators.end()});
+  // Identification and regulation before the pour (not scored).
+  loop.hold(3.0, 0.0);
   struct Acc { double sum = 0.0, max = 0.0; long n = 0; };
-  std::map<std::string, Acc> acc_kalman, acc_average;
+  std::array<std::map<std::string, Acc>, 3> acc;
   bool started = false, ended = false;
   double ended_at = -1.0;
   const double initial = 2.0, poured_hold = 3.0;
@@ -226,26 +276,25 @@ void pour(TrxHandSim& hand, const MassCalibration& calibration, const GranularMa
     if (!(delivered[0] && delivered[1] && delivered[2])) continue;
     const GripAction action = loop.regulator.update(samples, true);
     hand.movePulse(action.pulse_delta);
-    const MassEstimate ek = kalman.update(samples, hand.pulse(), hand.handToWorld());
-    const MassEstimate ea = average.update(samples, hand.pulse(), hand.handToWorld());
-    if (t < 1.0) continue;  // the first second fills the seed's 1000-sample window; both filters skip it
+    std::array<MassEstimate, 3> estimates;
+    for (std::size_t k = 0; k < estimators.size(); ++k)
+      estimates[k] = estimators[k]->update(samples, hand.pulse(), hand.handToWorld());
+    if (t < 1.0) continue;  // the first second fills the seed's 1000-sample window; every estimator skips it
     const std::string phase = !started ? "initial" : !ended ? "outflow" : "poured";
     const double truth = hand.truth().material_mass;
-    const std::pair<const MassEstimate*, std::map<std::string, Acc>*> pairs[] = {{&ek, &acc_kalman}, {&ea, &acc_average}};
-    for (const auto& [e, acc] : pairs) {
-      if (!std::isfinite(e->material_mass)) continue;
-      const double err = 1e3 * std::abs(e->material_mass - truth);
-      Acc& a = (*acc)[phase];
+    for (std::size_t k = 0; k < estimators.size(); ++k) {
+      if (!std::isfinite(estimates[k].material_mass)) continue;
+      const double err = 1e3 * std::abs(estimates[k].material_mass - truth);
+      Acc& a = acc[k][phase];
       a.sum += err;
       a.max = std::max(a.max, err);
       ++a.n;
     }
   }
   if (loop.failed || !ended) ++out.failed;
-  const std::pair<std::string, std::map<std::string, Acc>*> named[] = {{"kalman", &acc_kalman}, {"moving_average", &acc_average}};
-  for (const auto& [name, acc] : named)
-    for (const auto& [phase, a] : *acc) {
-      PhaseErrors& pe = out.errors[material.name][name][phase];
+  for (std::size_t k = 0; k < estimators.size(); ++k)
+    for (const auto& [phase, a] : acc[k]) {
+      PhaseErrors& pe = out.errors[material.name][kPourEstimators[k]][phase];
       pe.mean_abs_g.push_back(a.n ? a.sum / static_cast<double>(a.n) : 0.0);
       pe.max_abs_g.push_back(a.max);
     }
@@ -464,51 +513,73 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
       {GranularMaterial::redBeans(), 0.200}, {GranularMaterial::rice(), 0.200}, {GranularMaterial::coffeePowder(), 0.100}};
   const int pour_trials = quick ? 1 : 3;
   for (const auto& [material, amount] : materials)
-    for (int t = 0; t < pour_trials; ++t) pour(hand, cal.calibration, material, amount, pours);
+    for (int t = 0; t < pour_trials; ++t) pour(hand, cal, material, amount, pours);
   const double static_max = maxOf(cal.static_errors_g);
-  double pouring_max = 0.0, pouring_max_seed = 0.0, pouring_peak = 0.0;
-  Json by_phase, by_phase_seed, by_phase_peak;
-  for (const auto& [material, filters] : pours.errors) {
-    Json m, ms, mp;
-    for (const auto& [phase, e] : filters.at("kalman")) {
-      m.set(phase, maxOf(e.mean_abs_g));
-      mp.set(phase, maxOf(e.max_abs_g));
-      pouring_max = std::max(pouring_max, maxOf(e.mean_abs_g));
-      pouring_peak = std::max(pouring_peak, maxOf(e.max_abs_g));
+  /// Per estimator: the worst phase mean over all pours, and per material and phase.
+  struct Summary {
+    double max = 0.0, peak = 0.0;
+    Json by_phase, by_phase_peak;
+  };
+  std::map<std::string, Summary> summary;
+  for (const char* name : kPourEstimators) {
+    Summary& sum = summary[name];
+    for (const auto& [material, estimators] : pours.errors) {
+      Json m, mp;
+      for (const auto& [phase, e] : estimators.at(name)) {
+        m.set(phase, maxOf(e.mean_abs_g));
+        mp.set(phase, maxOf(e.max_abs_g));
+        sum.max = std::max(sum.max, maxOf(e.mean_abs_g));
+        sum.peak = std::max(sum.peak, maxOf(e.max_abs_g));
+      }
+      sum.by_phase.set(material, m);
+      sum.by_phase_peak.set(material, mp);
     }
-    for (const auto& [phase, e] : filters.at("moving_average")) {
-      ms.set(phase, maxOf(e.mean_abs_g));
-      pouring_max_seed = std::max(pouring_max_seed, maxOf(e.mean_abs_g));
-    }
-    by_phase.set(material, m);
-    by_phase_seed.set(material, ms);
-    by_phase_peak.set(material, mp);
   }
+  const double pouring_max = summary["kalman"].max;
+  auto calibrationJson = [](const MassCalibration& c) {
+    Json j;
+    j.set("a", c.a);
+    j.set("b_g", 1e3 * c.b);
+    j.set("r_squared", c.r_squared);
+    j.set("lifts", c.lifts);
+    return j;
+  };
   Json mass;
   mass.set("static_max_error_g", static_max);
   mass.set("pouring_max_error_g", pouring_max);
-  mass.set("by_phase", by_phase);
+  mass.set("by_phase", summary["kalman"].by_phase);
   mass.set("error_measure", "mean absolute error of the material mass over each phase, worst pour");
-  mass.set("pouring_peak_error_g", pouring_peak);
-  mass.set("by_phase_peak_g", by_phase_peak);
-  mass.set("moving_average_pouring_max_error_g", pouring_max_seed);
-  mass.set("moving_average_by_phase", by_phase_seed);
+  mass.set("pouring_peak_error_g", summary["kalman"].peak);
+  mass.set("by_phase_peak_g", summary["kalman"].by_phase_peak);
+  mass.set("moving_average_pouring_max_error_g", summary["moving_average"].max);
+  mass.set("moving_average_by_phase", summary["moving_average"].by_phase);
   Json static_by_mass;
   for (const auto& [g, e] : cal.max_error_by_mass_g) static_by_mass.set(std::to_string(g), e);
   mass.set("static_max_error_by_mass_g", static_by_mass);
-  Json cj;
-  cj.set("a", cal.calibration.a);
-  cj.set("b_g", 1e3 * cal.calibration.b);
-  cj.set("r_squared", cal.calibration.r_squared);
-  cj.set("lifts", cal.calibration.lifts);
+  Json cj = calibrationJson(cal.calibration);
+  cj.set("method", "fingertip correction from holds at 0-150 deg, then seed 000 eq. (2.2)");
+  Json correction;
+  for (int i = 0; i < kHandFingers; ++i) {
+    const Eigen::Matrix3d& m = cal.calibration.fingertip.matrices[static_cast<std::size_t>(i)];
+    correction.set(i == 0 ? "thumb" : i == 1 ? "index" : "middle", (m - Eigen::Matrix3d::Identity()).norm());
+  }
+  cj.set("correction_distance_from_identity", correction);
   mass.set("calibration", cj);
+  Json seed_cal = calibrationJson(cal.seed_calibration);
+  seed_cal.set("method", "seed 000 eq. (2.2) alone on the upright holds of the same lifts");
+  seed_cal.set("static_max_error_g", maxOf(cal.seed_static_errors_g));
+  seed_cal.set("pouring_max_error_g", summary["seed_calibration"].max);
+  seed_cal.set("by_phase", summary["seed_calibration"].by_phase);
+  mass.set("seed_calibration", seed_cal);
   mass.set("pours", static_cast<long long>(3 * pour_trials));
   mass.set("failed_grasps_or_pours", static_cast<long long>(cal.failed + pours.failed));
   mass.set("mean_poured_fraction", pours.poured_fraction / (3.0 * pour_trials));
   json.set("mass", mass);
   out << "mass: static max " << fixed(static_max, 2) << " g (target <= " << kStaticTargetG << "), pouring max "
-      << fixed(pouring_max, 2) << " g (target <= " << kPouringTargetG << "; moving average " << fixed(pouring_max_seed, 2)
-      << " g), calibration a = " << fixed(cal.calibration.a, 4) << ", b = " << fixed(1e3 * cal.calibration.b, 2) << " g\n";
+      << fixed(pouring_max, 2) << " g (target <= " << kPouringTargetG << "; moving average "
+      << fixed(summary["moving_average"].max, 2) << " g; seed calibration " << fixed(maxOf(cal.seed_static_errors_g), 2)
+      << " / " << fixed(summary["seed_calibration"].max, 2) << " g), calibration a = " << fixed(cal.calibration.a, 4)
+      << ", b = " << fixed(1e3 * cal.calibration.b, 2) << " g\n";
 
   // ---- grasp ----
   const std::vector<GraspObject> objects = seed002Objects();
