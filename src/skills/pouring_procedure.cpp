@@ -135,12 +135,16 @@ struct PouringProcedure::Impl {
     return s;
   }
 
+  /// The wall-clock limit of one planning call started now (parameters.plan_time_limit).
+  std::chrono::steady_clock::time_point planningDeadline() const {
+    return std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                  std::chrono::duration<double>(parameters.plan_time_limit));
+  }
+
   StackRequest stack() {
     StackRequest r;
     r.seed = seeds.nextWord();
-    r.deadline = std::chrono::steady_clock::now() +
-                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                     std::chrono::duration<double>(parameters.plan_time_limit));
+    r.deadline = planningDeadline();
     r.use_store = request.store != nullptr;
     r.cancel = request.cancel;
     return r;
@@ -499,7 +503,8 @@ struct PouringProcedure::Impl {
   void afterPourPlanning(StateMachine& m) {
     if (pour.report.ok()) {
       if (request.spreading) {
-        const SpreadingPlan plan = planSpreading(pour_situation, spreading_points, parameters.spreading);
+        const SpreadingPlan plan = planSpreading(pour_situation, spreading_points, parameters.spreading,
+                                                 SpreadingLimits{planningDeadline(), request.cancel});
         if (!plan.report.ok()) return failWith(m, PouringFailure::Planning, "spreading pattern: " + plan.report.message);
       }
       next = "prepour";
