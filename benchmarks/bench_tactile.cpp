@@ -5,7 +5,8 @@
 //   from a 60 g rigid bottle at 8 deg/s (seed 000 §4.2), per phase (initial / outflow / poured, from
 //   the simulator's truth). Ours (Kalman filter, fingertip correction) is the scored figure; the
 //   seed's 1000-sample moving average and the seed's upright eq. (2.2) calibration alone run on the
-//   same samples for comparison. Grip by seed 000 Algorithm 1 throughout.
+//   same samples for comparison; as a check (held_out), one pour from each of three containers no
+//   calibration lift used. Grip by seed 000 Algorithm 1 throughout.
 // - grasp: seed 002's 18 objects x 6 positions x 3 trials, open loop versus reactive, and as a check
 //   the same number of trials on objects and positions redrawn from a separate stream (held_out).
 // - rigidity: seed 004's objects, S_o, classification accuracy and the seed's orderings.
@@ -231,17 +232,55 @@ struct PourOutcome {
 /// calibration), the seed's filter with our calibration, and our filter with the seed's calibration.
 constexpr const char* kPourEstimators[] = {"kalman", "moving_average", "seed_calibration"};
 
-void pour(TrxHandSim& hand, const CalibrationOutcome& cal, const GranularMaterial& material, double amount,
-          PourOutcome& out) {
-  ScriptedOutflowParameters op;
-  op.initial_mass = amount;
-  auto outflow = std::make_shared<ScriptedOutflow>(material, op);
-  HeldContainer c;
-  c.mass = kBottleMass;
+/// One pour: what is poured from which container.
+struct PourCase {
+  /// Key of the pour's rows (the material's name for the seed's bottle).
+  std::string label;
+  GranularMaterial material;
+  /// The container as held (its outflow is set by pour()).
+  HeldContainer container;
+  /// Its inner geometry and the amount held.
+  ScriptedOutflowParameters outflow;
+};
+
+/// Seed 000 §4.2: `amount` [kg] of `material` in the 60 g rigid bottle.
+PourCase seedBottle(const GranularMaterial& material, double amount) {
+  PourCase p{material.name, material, HeldContainer(), ScriptedOutflowParameters()};
+  p.container.mass = kBottleMass;
+  p.outflow.initial_mass = amount;
+  return p;
+}
+
+/// Containers no calibration lift used (other diameters, so other hand positions and contact
+/// angles; other masses and centres of mass): a check that the calibration is not the bottle's.
+std::vector<PourCase> heldOutPours() {
+  std::vector<PourCase> pours;
+  auto add = [&](const std::string& label, const GranularMaterial& m, double amount, double mass, double diameter,
+                 double com_height, double radius, double height, double mouth) {
+    PourCase p{label, m, HeldContainer(), ScriptedOutflowParameters()};
+    p.container.mass = mass;
+    p.container.diameter = diameter;
+    p.container.com_height = com_height;
+    p.outflow.radius = radius;
+    p.outflow.height = height;
+    p.outflow.mouth_diameter = mouth;
+    p.outflow.initial_mass = amount;
+    pours.push_back(p);
+  };
+  add("wide_jar_rice", GranularMaterial::rice(), 0.250, 0.090, 0.080, 0.060, 0.038, 0.12, 0.050);
+  add("narrow_bottle_red_beans", GranularMaterial::redBeans(), 0.120, 0.045, 0.050, 0.090, 0.023, 0.18, 0.020);
+  add("tin_coffee_powder", GranularMaterial::coffeePowder(), 0.080, 0.070, 0.070, 0.055, 0.033, 0.11, 0.040);
+  return pours;
+}
+
+void pour(TrxHandSim& hand, const CalibrationOutcome& cal, const PourCase& pc, PourOutcome& out) {
+  const double amount = pc.outflow.initial_mass;
+  auto outflow = std::make_shared<ScriptedOutflow>(pc.material, pc.outflow);
+  HeldContainer c = pc.container;
   c.outflow = outflow;
   MassEstimatorParameters ep;
   ep.calibration = cal.calibration;
-  ep.container_mass = kBottleMass;
+  ep.container_mass = c.mass;
   ep.filter = MassFilterKind::Kalman;
   MassEstimator kalman(ep);
   ep.filter = MassFilterKind::MovingAverage;
@@ -294,7 +333,7 @@ void pour(TrxHandSim& hand, const CalibrationOutcome& cal, const GranularMateria
   if (loop.failed || !ended) ++out.failed;
   for (std::size_t k = 0; k < estimators.size(); ++k)
     for (const auto& [phase, a] : acc[k]) {
-      PhaseErrors& pe = out.errors[material.name][kPourEstimators[k]][phase];
+      PhaseErrors& pe = out.errors[pc.label][kPourEstimators[k]][phase];
       pe.mean_abs_g.push_back(a.n ? a.sum / static_cast<double>(a.n) : 0.0);
       pe.max_abs_g.push_back(a.max);
     }
@@ -302,6 +341,32 @@ void pour(TrxHandSim& hand, const CalibrationOutcome& cal, const GranularMateria
 }
 
 double maxOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+
+/// One estimator's pours: the worst phase mean and peak over all pours, and per pour label and phase.
+struct PourSummary {
+  double max = 0.0, peak = 0.0;
+  Json by_phase, by_phase_peak;
+};
+
+/// PourSummary per estimator of kPourEstimators.
+std::map<std::string, PourSummary> summarise(const PourOutcome& pours) {
+  std::map<std::string, PourSummary> summary;
+  for (const char* name : kPourEstimators) {
+    PourSummary& sum = summary[name];
+    for (const auto& [label, estimators] : pours.errors) {
+      Json m, mp;
+      for (const auto& [phase, e] : estimators.at(name)) {
+        m.set(phase, maxOf(e.mean_abs_g));
+        mp.set(phase, maxOf(e.max_abs_g));
+        sum.max = std::max(sum.max, maxOf(e.mean_abs_g));
+        sum.peak = std::max(sum.peak, maxOf(e.max_abs_g));
+      }
+      sum.by_phase.set(label, m);
+      sum.by_phase_peak.set(label, mp);
+    }
+  }
+  return summary;
+}
 
 struct GraspStats {
   int trials = 0, successes = 0, damaged = 0;
@@ -513,28 +578,13 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
       {GranularMaterial::redBeans(), 0.200}, {GranularMaterial::rice(), 0.200}, {GranularMaterial::coffeePowder(), 0.100}};
   const int pour_trials = quick ? 1 : 3;
   for (const auto& [material, amount] : materials)
-    for (int t = 0; t < pour_trials; ++t) pour(hand, cal, material, amount, pours);
+    for (int t = 0; t < pour_trials; ++t) pour(hand, cal, seedBottle(material, amount), pours);
   const double static_max = maxOf(cal.static_errors_g);
-  /// Per estimator: the worst phase mean over all pours, and per material and phase.
-  struct Summary {
-    double max = 0.0, peak = 0.0;
-    Json by_phase, by_phase_peak;
-  };
-  std::map<std::string, Summary> summary;
-  for (const char* name : kPourEstimators) {
-    Summary& sum = summary[name];
-    for (const auto& [material, estimators] : pours.errors) {
-      Json m, mp;
-      for (const auto& [phase, e] : estimators.at(name)) {
-        m.set(phase, maxOf(e.mean_abs_g));
-        mp.set(phase, maxOf(e.max_abs_g));
-        sum.max = std::max(sum.max, maxOf(e.mean_abs_g));
-        sum.peak = std::max(sum.peak, maxOf(e.max_abs_g));
-      }
-      sum.by_phase.set(material, m);
-      sum.by_phase_peak.set(material, mp);
-    }
-  }
+  std::map<std::string, PourSummary> summary = summarise(pours);
+  PourOutcome held_out_pours;
+  if (!quick)
+    for (const PourCase& pc : heldOutPours()) pour(hand, cal, pc, held_out_pours);
+  std::map<std::string, PourSummary> held_out_summary = summarise(held_out_pours);
   const double pouring_max = summary["kalman"].max;
   auto calibrationJson = [](const MassCalibration& c) {
     Json j;
@@ -574,12 +624,25 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
   mass.set("pours", static_cast<long long>(3 * pour_trials));
   mass.set("failed_grasps_or_pours", static_cast<long long>(cal.failed + pours.failed));
   mass.set("mean_poured_fraction", pours.poured_fraction / (3.0 * pour_trials));
+  if (!quick) {
+    Json h;
+    h.set("what", "a check, not a target: one pour from each of three containers no calibration lift used "
+                  "(80 mm jar of rice 250 g, 50 mm bottle of red beans 120 g, 70 mm tin of coffee powder 80 g)");
+    h.set("pouring_max_error_g", held_out_summary["kalman"].max);
+    h.set("by_phase", held_out_summary["kalman"].by_phase);
+    h.set("seed_calibration_pouring_max_error_g", held_out_summary["seed_calibration"].max);
+    h.set("failed_pours", held_out_pours.failed);
+    mass.set("held_out", h);
+  }
   json.set("mass", mass);
   out << "mass: static max " << fixed(static_max, 2) << " g (target <= " << kStaticTargetG << "), pouring max "
       << fixed(pouring_max, 2) << " g (target <= " << kPouringTargetG << "; moving average "
       << fixed(summary["moving_average"].max, 2) << " g; seed calibration " << fixed(maxOf(cal.seed_static_errors_g), 2)
       << " / " << fixed(summary["seed_calibration"].max, 2) << " g), calibration a = " << fixed(cal.calibration.a, 4)
       << ", b = " << fixed(1e3 * cal.calibration.b, 2) << " g\n";
+  if (!quick)
+    out << "mass, held-out containers (a check): pouring max " << fixed(held_out_summary["kalman"].max, 2)
+        << " g (seed calibration " << fixed(held_out_summary["seed_calibration"].max, 2) << " g)\n";
 
   // ---- grasp ----
   const std::vector<GraspObject> objects = seed002Objects();
