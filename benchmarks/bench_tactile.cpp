@@ -5,8 +5,8 @@
 //   from a 60 g rigid bottle at 8 deg/s (seed 000 §4.2), per phase (initial / outflow / poured, from
 //   the simulator's truth). Ours (Kalman filter, fingertip correction) is the scored figure; the
 //   seed's 1000-sample moving average and the seed's upright eq. (2.2) calibration alone run on the
-//   same samples for comparison; as a check (held_out), one pour from each of three containers no
-//   calibration lift used. Grip by seed 000 Algorithm 1 throughout.
+//   same samples for comparison; as a check (held_out), one pour through the flow model from each
+//   of three containers of models/ that no calibration lift used. Grip by seed 000 Algorithm 1.
 // - grasp: seed 002's 18 objects x 6 positions x 3 trials, open loop versus reactive, and as a check
 //   the same number of trials on objects and positions redrawn from a separate stream (held_out).
 // - rigidity: seed 004's objects, S_o, classification accuracy and the seed's orderings.
@@ -19,7 +19,9 @@
 #include "decant/core/random.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
+#include "decant/model/model_library.hpp"
 #include "decant/sim/finger_probe_sim.hpp"
+#include "decant/sim/flow_model.hpp"
 #include "decant/sim/scripted_outflow.hpp"
 #include "decant/sim/sdh_hand_sim.hpp"
 #include "decant/sim/tactile_objects.hpp"
@@ -41,6 +43,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace decant::bench {
@@ -232,50 +235,53 @@ struct PourOutcome {
 /// calibration), the seed's filter with our calibration, and our filter with the seed's calibration.
 constexpr const char* kPourEstimators[] = {"kalman", "moving_average", "seed_calibration"};
 
-/// One pour: what is poured from which container.
+/// One pour: which container, holding what.
 struct PourCase {
   /// Key of the pour's rows (the material's name for the seed's bottle).
   std::string label;
-  GranularMaterial material;
   /// The container as held (its outflow is set by pour()).
   HeldContainer container;
-  /// Its inner geometry and the amount held.
-  ScriptedOutflowParameters outflow;
+  /// The material inside and how it leaves, at its initial state (pour() pours a copy).
+  std::shared_ptr<const OutflowModel> outflow;
 };
 
-/// Seed 000 §4.2: `amount` [kg] of `material` in the 60 g rigid bottle.
+/// Seed 000 §4.2: `amount` [kg] of `material` in the 60 g rigid bottle, scripted outflow.
 PourCase seedBottle(const GranularMaterial& material, double amount) {
-  PourCase p{material.name, material, HeldContainer(), ScriptedOutflowParameters()};
+  ScriptedOutflowParameters op;
+  op.initial_mass = amount;
+  PourCase p{material.name, HeldContainer(), std::make_shared<ScriptedOutflow>(material, op)};
   p.container.mass = kBottleMass;
-  p.outflow.initial_mass = amount;
   return p;
 }
 
-/// Containers no calibration lift used (other diameters, so other hand positions and contact
-/// angles; other masses and centres of mass): a check that the calibration is not the bottle's.
-std::vector<PourCase> heldOutPours() {
+/// Containers of models/ that no calibration lift used (other diameters, so other hand positions
+/// and contact angles; other masses and centres of mass), poured through the flow model (issue 5's
+/// outflow, with its bursts, avalanches and cohesion): a check that the calibration is not the
+/// bottle's, nor the scripted outflow's.
+std::vector<PourCase> heldOutPours(std::uint64_t seed) {
+  const ModelLibrary library;
+  const std::tuple<const char*, const char*, double> cases[] = {
+      {"cup_wide", "rice", 0.150}, {"cup_small", "peas", 0.040}, {"jar_coffee", "coffee_powder", 0.100}};
+  RandomStream streams(seed ^ 0x6d617373686f6c64ULL);  // the flow models' seeds, apart from the hand's stream
   std::vector<PourCase> pours;
-  auto add = [&](const std::string& label, const GranularMaterial& m, double amount, double mass, double diameter,
-                 double com_height, double radius, double height, double mouth) {
-    PourCase p{label, m, HeldContainer(), ScriptedOutflowParameters()};
-    p.container.mass = mass;
-    p.container.diameter = diameter;
-    p.container.com_height = com_height;
-    p.outflow.radius = radius;
-    p.outflow.height = height;
-    p.outflow.mouth_diameter = mouth;
-    p.outflow.initial_mass = amount;
+  for (const auto& [container_name, material_name, amount] : cases) {
+    const ContainerModel container = library.container(container_name);
+    const MaterialModel material = library.material(material_name);
+    PourCase p;
+    p.label = std::string(container_name) + "_" + material_name;
+    p.container.mass = container.empty_mass;
+    p.container.diameter = container.graspable->width;
+    p.container.com_height = container.bounding_box.center().z();
+    p.outflow = std::make_shared<FlowModel>(container, material, amount, streams.nextWord());
     pours.push_back(p);
-  };
-  add("wide_jar_rice", GranularMaterial::rice(), 0.250, 0.090, 0.080, 0.060, 0.038, 0.12, 0.050);
-  add("narrow_bottle_red_beans", GranularMaterial::redBeans(), 0.120, 0.045, 0.050, 0.090, 0.023, 0.18, 0.020);
-  add("tin_coffee_powder", GranularMaterial::coffeePowder(), 0.080, 0.070, 0.070, 0.055, 0.033, 0.11, 0.040);
+  }
   return pours;
 }
 
 void pour(TrxHandSim& hand, const CalibrationOutcome& cal, const PourCase& pc, PourOutcome& out) {
-  const double amount = pc.outflow.initial_mass;
-  auto outflow = std::make_shared<ScriptedOutflow>(pc.material, pc.outflow);
+  std::shared_ptr<OutflowModel> outflow = pc.outflow->clone();
+  outflow->reset();
+  const double amount = outflow->materialMass();
   HeldContainer c = pc.container;
   c.outflow = outflow;
   MassEstimatorParameters ep;
@@ -583,7 +589,7 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
   std::map<std::string, PourSummary> summary = summarise(pours);
   PourOutcome held_out_pours;
   if (!quick)
-    for (const PourCase& pc : heldOutPours()) pour(hand, cal, pc, held_out_pours);
+    for (const PourCase& pc : heldOutPours(seed)) pour(hand, cal, pc, held_out_pours);
   std::map<std::string, PourSummary> held_out_summary = summarise(held_out_pours);
   const double pouring_max = summary["kalman"].max;
   auto calibrationJson = [](const MassCalibration& c) {
@@ -626,8 +632,10 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
   mass.set("mean_poured_fraction", pours.poured_fraction / (3.0 * pour_trials));
   if (!quick) {
     Json h;
-    h.set("what", "a check, not a target: one pour from each of three containers no calibration lift used "
-                  "(80 mm jar of rice 250 g, 50 mm bottle of red beans 120 g, 70 mm tin of coffee powder 80 g)");
+    h.set("what", "a check, not a target: one pour through the flow model from each of three containers of "
+                  "models/ that no calibration lift used (cup_wide rice 150 g, cup_small peas 40 g, jar_coffee "
+                  "coffee_powder 100 g)");
+    h.set("mean_poured_fraction", held_out_pours.poured_fraction / 3.0);
     h.set("pouring_max_error_g", held_out_summary["kalman"].max);
     h.set("by_phase", held_out_summary["kalman"].by_phase);
     h.set("seed_calibration_pouring_max_error_g", held_out_summary["seed_calibration"].max);
