@@ -1,6 +1,8 @@
 #include "decant/sim/trx_hand_sim.hpp"
 
 #include "decant/core/units.hpp"
+#include "decant/model/model_library.hpp"
+#include "decant/sim/flow_model.hpp"
 #include "decant/sim/scripted_outflow.hpp"
 #include "decant/tactile/grip_regulator.hpp"
 #include "decant/tactile/mass_estimator.hpp"
@@ -19,10 +21,11 @@ HeldContainer bottle(double payload) {
   return c;
 }
 
-/// Pulse at which the fingers squeeze the 64 mm container by `squeeze` metres in total.
-int pulseFor(const TrxHandSim& hand, double squeeze) {
+/// Pulse at which the fingers squeeze a container of `diameter` (the 64 mm bottle by default) by
+/// `squeeze` metres in total.
+int pulseFor(const TrxHandSim& hand, double squeeze, double diameter = 0.064) {
   const auto& p = hand.parameters();
-  return static_cast<int>((p.open_gap - (0.064 - squeeze)) / ((p.open_gap - p.closed_gap) / kHandPulseMax));
+  return static_cast<int>((p.open_gap - (diameter - squeeze)) / ((p.open_gap - p.closed_gap) / kHandPulseMax));
 }
 
 TEST(TrxHandSim, HoldsInsideTheFrictionConeAndBalancesTheWeight) {
@@ -157,6 +160,39 @@ TEST(TrxHandSim, TiltedHoldsCalibrateTheFingertipsWhereEquation22Cannot) {
   EXPECT_GT(worst_seed, 3e-3);
   std::cout << "fresh holds, worst error: fingertip correction " << 1e3 * worst_ours << " g, eq. (2.2) alone "
             << 1e3 * worst_seed << " g\n";
+}
+
+TEST(TrxHandSim, HoldsAContainerPouringThroughTheFlowModel) {
+  // The flow model (issue 5) behind the same OutflowModel seam: a glass jar of coffee powder from
+  // models/, its material leaving with the flow model's cohesion, and the estimator following it.
+  const ModelLibrary library;
+  const ContainerModel jar = library.container("jar_coffee");
+  TrxHandSim hand(TrxHandSimParameters{}, 9);
+  MassEstimatorParameters ep;
+  ep.container_mass = jar.empty_mass;
+  MassEstimator estimator(ep);
+  estimator.tare(hand.unloadedSamples(1000));
+  HeldContainer c;
+  c.mass = jar.empty_mass;
+  c.diameter = jar.graspable->width;
+  c.outflow = std::make_shared<FlowModel>(jar, library.material("coffee_powder"), 0.1, 3);
+  hand.setContainer(c);
+  hand.movePulse(pulseFor(hand, 0.0025, c.diameter));
+  hand.setLift(0.02);
+  double tilt = 0.0, first_mass = -1.0;
+  bool flowed = false;
+  for (int i = 0; i < 20000; ++i) {
+    tilt = std::min(deg2rad(140.0), tilt + deg2rad(8.0) * 1e-3);
+    hand.setTilt(tilt);
+    const MassEstimate e = estimator.update(hand.step(1e-3), hand.pulse(), hand.handToWorld());
+    flowed = flowed || c.outflow->flowing();
+    if (i == 999) first_mass = e.material_mass;
+  }
+  EXPECT_FALSE(hand.truth().dropped);
+  EXPECT_TRUE(flowed);
+  EXPECT_NEAR(first_mass, 0.1, 0.01);
+  EXPECT_LT(hand.truth().material_mass, 0.01);
+  EXPECT_NEAR(estimator.last().material_mass, hand.truth().material_mass, 0.01);
 }
 
 TEST(TrxHandSim, InjectedFaultsAreCaughtByTheMonitor) {
