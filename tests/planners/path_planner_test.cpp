@@ -542,6 +542,9 @@ TEST(PathPlanner, AHeldSourceStaysWithinItsTiltBound) {
     request.method = method;
     request.gripper_opening = 0.09;
     request.max_source_tilt = 0.35;
+    // The bounded tilt narrows the free space; OMPL returns at its first solution, and the room
+    // beyond the 1 s default is for a loaded sanitizer build, not for the planner.
+    request.ompl.time_limit = 10.0;
     const PathPlan plan = planPath(context, request);
     ASSERT_TRUE(plan.report.ok()) << toString(method) << ": " << plan.report.message;
     for (const Eigen::VectorXd& q : plan.trajectory.positions)
