@@ -69,6 +69,10 @@ public:
     std::printf("  [%7.2f s] gripper to %.1f mm\n", driver_.time(), 1e3 * opening);
     return driver_.moveGripper(opening);
   }
+  decant::MotionResult gripWithForce(double force) override {
+    std::printf("  [%7.2f s] gripper closes with %.1f N\n", driver_.time(), force);
+    return driver_.gripWithForce(force);
+  }
   void setPouringEdge(const decant::Pose& edge_in_tool) override { driver_.setPouringEdge(edge_in_tool); }
   void commandPouring(const decant::PouringCommand& command) override { driver_.commandPouring(command); }
   double pouringAngle() const override { return driver_.pouringAngle(); }
@@ -76,6 +80,8 @@ public:
   double pouredAmount() const override { return driver_.pouredAmount(); }
   double flowRate() const override { return driver_.flowRate(); }
   std::optional<double> heldMaterialMass() const override { return driver_.heldMaterialMass(); }
+  std::vector<decant::FingertipSample> fingertips() const override { return driver_.fingertips(); }
+  std::vector<decant::TactileImage> tactileImages() const override { return driver_.tactileImages(); }
 
 private:
   decant::RobotInterface& driver_;

@@ -59,6 +59,9 @@ public:
   MotionResult moveGripper(double opening) override {
     return stopped() ? refused() : ForwardingRobot::moveGripper(opening);
   }
+  MotionResult gripWithForce(double force) override {
+    return stopped() ? refused() : ForwardingRobot::gripWithForce(force);
+  }
 
   /// Why motions are refused ("" while they are not).
   std::string stopReason() const {

@@ -90,6 +90,7 @@ void requireOptions(const SimulatedRobotOptions& o) {
   non_negative(o.support_tolerance, "options.support_tolerance");
   non_negative(o.link_padding, "options.link_padding");
   positive(o.max_joint_step, "options.max_joint_step");
+  positive(o.max_grip_force, "options.max_grip_force");
 }
 
 }  // namespace
@@ -312,6 +313,15 @@ struct SimulatedRobot::Impl {
     return over && std::abs(p.z() - table_box.max().z()) <= options.support_tolerance && tilt <= kUprightTolerance;
   }
 
+  /// Closes the fingers onto the source's graspable cylinder and holds it where it stands.
+  MotionResult graspSource() {
+    MotionResult result = moveFingers(state.source.graspable->width);
+    if (!result.ok) return result;
+    state.source_in_tool = toolPose(state.joints).inverse(Eigen::Isometry) * state.source_pose;
+    rebuildWorlds();
+    return result;
+  }
+
   /// Moves the fingers from the current opening towards `target`, checking every 5 mm of travel;
   /// stops at the last free opening on a collision. Returns the seconds elapsed.
   MotionResult moveFingers(double target) {
@@ -482,6 +492,7 @@ MotionResult SimulatedRobot::moveGripper(double opening) {
     // Opening beyond the width releases the source where it is.
     const Pose pose = r.sourcePose();
     r.state.source_in_tool.reset();
+    r.truth.grip_force = 0.0;
     r.state.source_pose = pose;
     const bool supported = r.standsOnTable(pose);
     if (supported) r.state.source_pose.translation().z() = r.table_box.max().z();
@@ -490,14 +501,27 @@ MotionResult SimulatedRobot::moveGripper(double opening) {
     if (result.ok && !supported) return failure("source not supported", result.seconds);
     return result;
   }
-  if (opening < from && r.closesOnSource(from, opening)) {
-    MotionResult result = r.moveFingers(r.state.source.graspable->width);
-    if (!result.ok) return result;
-    r.state.source_in_tool = r.toolPose(r.state.joints).inverse(Eigen::Isometry) * r.state.source_pose;
-    r.rebuildWorlds();
+  if (opening < from && r.closesOnSource(from, opening)) return r.graspSource();
+  return r.moveFingers(opening);
+}
+
+MotionResult SimulatedRobot::gripWithForce(double force) {
+  Impl& r = *impl_;
+  require(std::isfinite(force) && force > 0.0 && force <= r.options.max_grip_force, "force",
+          "must be positive and at most options.max_grip_force (" + std::to_string(r.options.max_grip_force) + " N)");
+  if (r.holding()) {  // the fingers already rest on the source: only the force changes
+    r.truth.grip_force = force;
+    return MotionResult{};
+  }
+  const double closed = r.gripper.min_opening;
+  if (r.closesOnSource(r.state.gripper_opening, closed)) {
+    MotionResult result = r.graspSource();
+    if (result.ok) r.truth.grip_force = force;
     return result;
   }
-  return r.moveFingers(opening);
+  const MotionResult result = r.moveFingers(closed);
+  if (!result.ok) return result;
+  return failure("nothing between the fingers", result.seconds);
 }
 
 void SimulatedRobot::setPouringEdge(const Pose& edge_in_tool) {

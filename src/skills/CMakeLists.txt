@@ -3,6 +3,7 @@
 decant_layer(skills
   SOURCES
     trace.cpp
+    robot_interface.cpp
     state_machine.cpp
     robot_clock.cpp
     forwarding_robot.cpp

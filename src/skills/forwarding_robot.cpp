@@ -13,6 +13,7 @@ MotionResult ForwardingRobot::executeTrajectory(const JointTrajectory& trajector
   return inner_.executeTrajectory(trajectory);
 }
 MotionResult ForwardingRobot::moveGripper(double opening) { return inner_.moveGripper(opening); }
+MotionResult ForwardingRobot::gripWithForce(double force) { return inner_.gripWithForce(force); }
 void ForwardingRobot::setPouringEdge(const Pose& edge_in_tool) { inner_.setPouringEdge(edge_in_tool); }
 void ForwardingRobot::commandPouring(const PouringCommand& command) { inner_.commandPouring(command); }
 double ForwardingRobot::pouringAngle() const { return inner_.pouringAngle(); }
@@ -21,5 +22,6 @@ double ForwardingRobot::pouredAmount() const { return inner_.pouredAmount(); }
 double ForwardingRobot::flowRate() const { return inner_.flowRate(); }
 std::optional<double> ForwardingRobot::heldMaterialMass() const { return inner_.heldMaterialMass(); }
 std::vector<FingertipSample> ForwardingRobot::fingertips() const { return inner_.fingertips(); }
+std::vector<TactileImage> ForwardingRobot::tactileImages() const { return inner_.tactileImages(); }
 
 }  // namespace decant

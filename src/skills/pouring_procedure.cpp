@@ -315,6 +315,14 @@ struct PouringProcedure::Impl {
     return motion.ok;
   }
 
+  /// Closes on the source: to the grasp plan's opening, or with parameters.grip_force when set.
+  bool closeOnSource(std::string& why) {
+    if (!parameters.grip_force) return gripper(grasp.close_opening, why);
+    const MotionResult motion = robot.gripWithForce(*parameters.grip_force);
+    if (!motion.ok) why = "gripper: " + motion.reason;
+    return motion.ok;
+  }
+
   /// After a failed stage: go back to `retry` while attempts remain, else fail the machine.
   void retryOrFail(StateMachine& machine, int& attempts, const std::string& retry, const std::string& why,
                    PouringFailure failure) {
@@ -363,7 +371,7 @@ struct PouringProcedure::Impl {
 
   void graspSource(StateMachine& m) {
     std::string why;
-    bool ok = execute(m, grasp.approach, around(), why) && gripper(grasp.close_opening, why);
+    bool ok = execute(m, grasp.approach, around(), why) && closeOnSource(why);
     if (ok && !robot.holding()) ok = false, why = "grasp: the gripper closed on nothing";
     if (ok) {
       situation.source_in_tool = grasp.source_in_tool;
@@ -709,6 +717,8 @@ PouringProcedure::PouringProcedure(RobotInterface& robot, PlannerContext& contex
           "must be a non-negative length [m]");
   require(std::isfinite(parameters.plan_time_limit) && parameters.plan_time_limit > 0.0, "parameters.plan_time_limit",
           "must be positive [s]");
+  require(!parameters.grip_force || (std::isfinite(*parameters.grip_force) && *parameters.grip_force > 0.0),
+          "parameters.grip_force", "must be a positive force [N] when set");
   requireValidSituation(situation, context.model());
   impl_ = std::make_unique<Impl>(robot, context, situation, std::move(request), std::move(parameters));
   impl_->build();

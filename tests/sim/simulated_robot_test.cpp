@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -260,6 +261,57 @@ TEST(SimulatedRobot, ClosingAroundTheGraspableCylinderHoldsTheSource) {
   // Closing further does nothing while holding.
   EXPECT_TRUE(robot->moveGripper(0.0).ok);
   EXPECT_NEAR(robot->gripperOpening(), width, 1e-12);
+}
+
+TEST(SimulatedRobot, GrippingWithForceHoldsTheSourceAndRecordsTheForce) {
+  auto robot = makeRobot(setup().situation);
+  const GraspPlan& plan = graspPlan();
+  ASSERT_TRUE(robot->moveGripper(plan.approach_opening).ok);
+  ASSERT_TRUE(moveTo(*robot, plan.pregrasp_pose, 3).ok);
+  ASSERT_TRUE(straightTo(*robot, plan.grasp_pose, plan.approach.duration()).ok);
+  const double before = robot->time();
+  const MotionResult grip = robot->gripWithForce(15.0);
+  ASSERT_TRUE(grip.ok) << grip.reason;
+  EXPECT_TRUE(robot->holding());
+  const double width = setup().situation.source.graspable->width;
+  EXPECT_NEAR(robot->gripperOpening(), width, 1e-12);  // the fingers stop at the cylinder
+  EXPECT_NEAR(grip.seconds, (plan.approach_opening - width) / robot->options().gripper_speed, 1e-9);
+  EXPECT_NEAR(robot->time() - before, grip.seconds, 1e-9);
+  EXPECT_DOUBLE_EQ(robot->truth().grip_force, 15.0);
+  // Holding, a new force only changes the force.
+  EXPECT_TRUE(robot->gripWithForce(25.0).ok);
+  EXPECT_DOUBLE_EQ(robot->truth().grip_force, 25.0);
+  EXPECT_NEAR(robot->gripperOpening(), width, 1e-12);
+  // Opening releases it on the table, and the force with it.
+  ASSERT_TRUE(robot->moveGripper(plan.approach_opening).ok);
+  EXPECT_FALSE(robot->holding());
+  EXPECT_DOUBLE_EQ(robot->truth().grip_force, 0.0);
+}
+
+TEST(SimulatedRobot, GrippingWithForceOnNothingClosesAndFails) {
+  auto robot = makeRobot(setup().situation);
+  const double open = robot->gripperOpening();
+  const MotionResult r = robot->gripWithForce(10.0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.reason, "nothing between the fingers");
+  EXPECT_FALSE(robot->holding());
+  EXPECT_NEAR(robot->gripperOpening(), 0.0, 1e-12);
+  EXPECT_NEAR(r.seconds, open / robot->options().gripper_speed, 1e-9);
+  EXPECT_DOUBLE_EQ(robot->truth().grip_force, 0.0);
+  for (double bad : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN(), 1e3}) {
+    try {
+      robot->gripWithForce(bad);
+      FAIL() << "force " << bad << " accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_EQ(e.argument(), "force");
+    }
+  }
+  // The interface's default, for hands without force control: not ok, and misuse still throws.
+  const MotionResult unsupported = robot->RobotInterface::gripWithForce(10.0);
+  EXPECT_FALSE(unsupported.ok);
+  EXPECT_EQ(unsupported.reason, "no gripper force control");
+  EXPECT_THROW(robot->RobotInterface::gripWithForce(-1.0), InvalidArgument);
+  EXPECT_TRUE(robot->tactileImages().empty());  // a parallel gripper without tactile matrices
 }
 
 TEST(SimulatedRobot, ReleasingInTheAirIsNotSupportedAndOnTheTableStands) {

@@ -30,6 +30,7 @@ TEST(ForwardingRobot, ReadsAndCommandsReachTheInnerRobotAndOverridesChangeOnlyTh
   EXPECT_EQ(front.holding(), robot->holding());
   EXPECT_EQ(front.heldMaterialMass(), robot->heldMaterialMass());
   EXPECT_EQ(front.fingertips().size(), robot->fingertips().size());
+  EXPECT_EQ(front.tactileImages().size(), robot->tactileImages().size());
 
   // A short joint trajectory through the front moves the inner robot.
   JointTrajectory move;
@@ -55,6 +56,11 @@ TEST(ForwardingRobot, ReadsAndCommandsReachTheInnerRobotAndOverridesChangeOnlyTh
   EXPECT_TRUE(front.edgePose().isApprox(robot->edgePose(), 0.0));
   EXPECT_EQ(front.flowRate(), robot->flowRate());
   EXPECT_EQ(front.pouredAmount(), 2.0 * robot->pouredAmount());
+
+  // A force grip reaches the inner robot, which holds the source already: only its force changes.
+  ASSERT_TRUE(robot->holding());
+  ASSERT_TRUE(front.gripWithForce(12.0).ok);
+  EXPECT_DOUBLE_EQ(robot->truth().grip_force, 12.0);
 }
 
 }  // namespace

@@ -216,6 +216,37 @@ TEST(PouringProcedure, AnOffCentreMouthOnTheWrongSideIsReGraspedAndPoured) {
   EXPECT_TRUE(regrasped) << "no yaw of the soda can needed a re-grasp";
 }
 
+TEST(PouringProcedure, AForceGripHoldsTheSourceWithThatForceThroughThePour) {
+  // A force-controlled hand: the grasp closes through gripWithForce, not to the planned opening.
+  Pour pour;
+  SimulatedRobot robot(pour.setup.model, pour.setup.situation, pour.material, pour.fill, pour.options(3));
+  PlannerContext context(pour.setup.model);
+  PouringParameters parameters;
+  parameters.grip_force = 20.0;
+  PouringRequest request = pour.request(nullptr, 3);
+  std::vector<std::pair<std::string, double>> forces;  // state -> grip force as it ended
+  request.on_state = [&](const TraceEntry& e) { forces.emplace_back(e.state, robot.truth().grip_force); };
+  PouringProcedure procedure(robot, context, pour.setup.situation, request, parameters);
+  const PouringResult result = procedure.run();
+  ASSERT_TRUE(result.success) << toString(result.failure) << " at " << result.failed_state << ": " << result.reason;
+  bool saw_flow = false;
+  for (const auto& [state, force] : forces) {
+    if (state == "grasp" || state == "prepour" || state == "flow_ctrl") {
+      EXPECT_DOUBLE_EQ(force, 20.0) << state;
+    }
+    saw_flow = saw_flow || state == "flow_ctrl";
+  }
+  EXPECT_TRUE(saw_flow);
+  EXPECT_DOUBLE_EQ(robot.truth().grip_force, 0.0);  // released at the end
+  parameters.grip_force = -1.0;
+  try {
+    PouringProcedure bad(robot, context, pour.setup.situation, pour.request(nullptr, 3), parameters);
+    FAIL() << "a negative grip force was accepted";
+  } catch (const InvalidArgument& error) {
+    EXPECT_EQ(error.argument(), "parameters.grip_force");
+  }
+}
+
 TEST(PouringProcedure, MisuseNamesTheField) {
   Pour pour;
   SimulatedRobot robot(pour.setup.model, pour.setup.situation, pour.material, pour.fill, pour.options(1));

@@ -62,6 +62,7 @@ struct SimulatedRobotOptions {
   double support_tolerance = 0.01; ///< A released source must stand within this of the table top [m], upright within 0.1 rad.
   double link_padding = 0.0;       ///< Robot-link padding of the collision world [m].
   double max_joint_step = 0.05;    ///< Pouring control: largest joint change per control step before it fails [rad].
+  double max_grip_force = 100.0;   ///< Ours: the largest grip force gripWithForce accepts [N] (a parallel gripper's range).
   FlowModelParameters flow;        ///< The flow model's constants.
   std::uint64_t seed = 0;          ///< Seeds the flow model and the sensor noise.
 };
@@ -72,6 +73,7 @@ struct SimulatedTruth {
   double spilled = 0.0;      ///< Material that missed it [kg].
   double held = 0.0;         ///< Material still in the source [kg].
   double in_flight = 0.0;    ///< Material falling towards the receiver, not landed yet [kg].
+  double grip_force = 0.0;   ///< The force gripWithForce holds the source with [N]; 0 after a position grasp or while nothing is held.
   bool collided = false;     ///< A motion hit something.
   std::string collision_a, collision_b; ///< The first colliding pair.
 };
@@ -108,6 +110,12 @@ public:
   /// Moves the fingers at gripper_speed (grasping and releasing as in the header comment); throws
   /// InvalidArgument("opening") outside the gripper's range.
   MotionResult moveGripper(double opening) override;
+  /// Closes at gripper_speed; holds the source (as a closing moveGripper would) and records the
+  /// force in truth().grip_force, else closes fully and is not ok with "nothing between the
+  /// fingers". The simulated grasp is kinematic: the force changes no contact, it is what a
+  /// force-controlled gripper would be told. Throws InvalidArgument("force") unless 0 < force <=
+  /// options.max_grip_force.
+  MotionResult gripWithForce(double force) override;
   void setPouringEdge(const Pose& edge_in_tool) override;
   /// Throws std::logic_error before setPouringEdge, InvalidArgument("command.*") for non-finite values.
   void commandPouring(const PouringCommand& command) override;

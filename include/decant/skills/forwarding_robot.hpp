@@ -22,6 +22,7 @@ public:
   MotionResult wait(double seconds) override;  ///< Forwarded to inner().
   MotionResult executeTrajectory(const JointTrajectory& trajectory) override;  ///< Forwarded to inner().
   MotionResult moveGripper(double opening) override;  ///< Forwarded to inner().
+  MotionResult gripWithForce(double force) override;  ///< Forwarded to inner().
   void setPouringEdge(const Pose& edge_in_tool) override;  ///< Forwarded to inner().
   void commandPouring(const PouringCommand& command) override;  ///< Forwarded to inner().
   double pouringAngle() const override;  ///< Forwarded to inner().
@@ -30,6 +31,7 @@ public:
   double flowRate() const override;  ///< Forwarded to inner().
   std::optional<double> heldMaterialMass() const override;  ///< Forwarded to inner().
   std::vector<FingertipSample> fingertips() const override;  ///< Forwarded to inner().
+  std::vector<TactileImage> tactileImages() const override;  ///< Forwarded to inner().
 
 protected:
   /// The robot calls are forwarded to.

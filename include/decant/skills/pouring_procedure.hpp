@@ -54,6 +54,10 @@ struct PouringParameters {
   double lift_height = 0.05;        ///< Ours: lift after grasping, and height above the place before putting down [m].
   double put_clearance = 0.003;     ///< Ours: the source is released this far above its place, so it never presses into the table [m].
   double plan_time_limit = 10.0;    ///< Ours: wall-clock deadline of each planner query [s].
+  /// Ours: when set, the grasp closes with this force through RobotInterface::gripWithForce [N]
+  /// (a force-controlled hand holding a cup that a planned width would crush or let slip) instead
+  /// of to the grasp plan's close_opening.
+  std::optional<double> grip_force;
   /// Ours: beyond the seed's pouring-location check, the tipping about the edge is checked in the
   /// planning world (IK and collisions in tilt_check_step steps, up to turned over). Flow control
   /// may need the tilt where fill minus target would flow out (plus a granular material's angle of

@@ -8,6 +8,7 @@
 #include "decant/core/pose.hpp"
 #include "decant/kinematics/joint_trajectory.hpp"
 #include "decant/tactile/fingertip_sample.hpp"
+#include "decant/tactile/tactile_image.hpp"
 
 #include <Eigen/Core>
 
@@ -58,6 +59,11 @@ public:
   virtual MotionResult executeTrajectory(const JointTrajectory& trajectory) = 0;
   /// Moves the fingers to `opening` [m] (closing on an object stops at the object); blocks.
   virtual MotionResult moveGripper(double opening) = 0;
+  /// Closes the fingers on what lies between them until they press it with `force` [N], the grip
+  /// force along the closing line; blocks. Not ok when nothing was gripped, and, in this default
+  /// for hands without force control, always not ok with reason "no gripper force control".
+  /// Throws InvalidArgument("force") unless force is finite and positive.
+  virtual MotionResult gripWithForce(double force);
 
   /// Sets the pouring edge for velocity control: its pose in the tool frame, x the tipping axis
   /// (positive rotation pours more). Resets pouringAngle() to 0 and the command to zero.
@@ -77,6 +83,8 @@ public:
   virtual std::optional<double> heldMaterialMass() const { return std::nullopt; }
   /// Latest fingertip force samples, one per fingertip; empty when the hand has no such sensors.
   virtual std::vector<FingertipSample> fingertips() const { return {}; }
+  /// Latest tactile-array frames, one per pad (seed 002's matrices); empty when the hand has none.
+  virtual std::vector<TactileImage> tactileImages() const { return {}; }
 };
 
 }  // namespace decant
