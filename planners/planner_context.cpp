@@ -3,6 +3,7 @@
 #include "decant/core/error.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -52,17 +53,18 @@ struct PlannerContext::Impl {
       : model(std::move(m)), ik(*model), data(*model), world(model, link_padding),
         validation(std::make_unique<ValidationWorld>(model)), hand_links(findHandLinks(model->robot())) {}
 
+  /// The planning world and the validation world, which every change of the scene reaches alike.
+  std::array<CollisionScene*, 2> both() { return {&world, validation.get()}; }
+
   void addBoth(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose) {
-    world.addObject(name, shapes, pose);
-    validation->addObject(name, shapes, pose);
+    for (CollisionScene* w : both()) w->addObject(name, shapes, pose);
     objects.push_back(name);
   }
 
   void clearObjects() {
-    for (const std::string& name : objects) {
-      if (world.hasObject(name)) world.removeObject(name);
-      if (validation->hasObject(name)) validation->removeObject(name);
-    }
+    for (const std::string& name : objects)
+      for (CollisionScene* w : both())
+        if (w->hasObject(name)) w->removeObject(name);
     objects.clear();
     source_attached = false;
   }
@@ -87,17 +89,16 @@ void PlannerContext::setSituation(const Situation& situation) {
   c.clearObjects();
   c.container_scale = 1.0;
   c.situation = situation;
-  c.world.setBasePose(situation.base_pose);
-  c.validation->setBasePose(situation.base_pose);
-  c.world.setState(situation.joints, situation.gripper_opening);
-  c.validation->setState(situation.joints, situation.gripper_opening);
+  for (CollisionScene* w : c.both()) {
+    w->setBasePose(situation.base_pose);
+    w->setState(situation.joints, situation.gripper_opening);
+  }
   c.addBoth(kTable, situation.table.shapes, situation.table.pose);
   c.addBoth(kReceiver, situation.receiver.collision, situation.receiver_pose);
   for (const SceneObject& obstacle : situation.obstacles) c.addBoth(obstacle.name, obstacle.shapes, obstacle.pose);
   if (situation.source_in_tool) {
     c.addBoth(kSource, situation.source.collision, situation.currentSourcePose(*c.model));
-    c.world.attachObject(kSource, c.tipName(), c.hand_links);
-    c.validation->attachObject(kSource, c.tipName(), c.hand_links);
+    for (CollisionScene* w : c.both()) w->attachObject(kSource, c.tipName(), c.hand_links);
     c.source_attached = true;
   } else {
     c.addBoth(kSource, situation.source.collision, situation.source_pose);
@@ -187,6 +188,20 @@ CollisionRequest allContacts() {
   return request;
 }
 
+/// The state in `world`: valid unless a contact that `ignore` does not let pass touches.
+StateCheck checkState(CollisionScene& world, const Eigen::VectorXd& q, double gripper_opening,
+                      const ContactFilter& ignore) {
+  StateCheck check;
+  if (!world.inCollision(q, gripper_opening)) return check;
+  const CollisionResult result = world.check(allContacts());  // outlives the pointer below
+  if (const Contact* contact = firstForeignContact(result, ignore)) {
+    check.valid = false;
+    check.body_a = contact->body_a;
+    check.body_b = contact->body_b;
+  }
+  return check;
+}
+
 }  // namespace
 
 bool ContactFilter::ignores(const std::string& a, const std::string& b) const {
@@ -197,50 +212,19 @@ bool ContactFilter::ignores(const std::string& a, const std::string& b) const {
 }
 
 bool PlannerContext::stateValid(const Eigen::VectorXd& q, double gripper_opening, const ContactFilter& ignore) {
-  Impl& c = *impl_;
-  c.world.setState(q, gripper_opening);
-  if (!c.world.inCollision()) return true;
-  return firstForeignContact(c.world.check(allContacts()), ignore) == nullptr;
+  return checkState(impl_->world, q, gripper_opening, ignore).valid;
 }
 
 StateCheck PlannerContext::validateState(const Eigen::VectorXd& q, double gripper_opening,
                                          const ContactFilter& ignore) {
-  Impl& c = *impl_;
-  StateCheck check;
-  c.validation->setState(q, gripper_opening);
-  if (!c.validation->inCollision()) return check;
-  const CollisionResult result = c.validation->check(allContacts());  // outlives the pointer below
-  if (const Contact* contact = firstForeignContact(result, ignore)) {
-    check.valid = false;
-    check.body_a = contact->body_a;
-    check.body_b = contact->body_b;
-  }
-  return check;
+  return checkState(*impl_->validation, q, gripper_opening, ignore);
 }
 
 TrajectoryCheck PlannerContext::checkTrajectory(const JointTrajectory& trajectory, double gripper_opening) {
-  Impl& c = *impl_;
-  TrajectoryCheck report;
   TrajectoryCheckOptions options;
   options.gripper_opening = gripper_opening;
-  KinematicData scratch(*c.model);
-  forEachTrajectoryState(*c.model, scratch, trajectory, options, [&](const Eigen::VectorXd& q, double o, double t) {
-    ++report.states_checked;
-    c.world.setState(q, o);
-    if (!c.world.inCollision()) return true;
-    CollisionRequest request;
-    request.contacts = true;
-    const CollisionResult result = c.world.check(request);
-    report.valid = false;
-    report.first_invalid_time = t;
-    if (!result.contacts.empty()) {
-      report.body_a = result.contacts.front().body_a;
-      report.body_b = result.contacts.front().body_b;
-      report.penetration_depth = result.contacts.front().depth;
-    }
-    return false;
-  });
-  return report;
+  KinematicData scratch(*impl_->model);
+  return decant::checkTrajectory(impl_->world, scratch, trajectory, options);
 }
 
 TrajectoryCheck PlannerContext::validateTrajectory(const JointTrajectory& trajectory, double gripper_opening) {
@@ -255,13 +239,12 @@ void PlannerContext::attachSource(const Pose& source_in_tool) {
   const Situation& s = situation();
   if (c.source_attached) detachSource();
   // Place the source where the tool holds it at the current state, then attach it there.
-  c.world.setState(s.joints, s.gripper_opening);
-  c.validation->setState(s.joints, s.gripper_opening);
   const Pose pose = toolPose(s.joints) * source_in_tool;
-  c.world.setObjectPose(kSource, pose);
-  c.validation->setObjectPose(kSource, pose);
-  c.world.attachObject(kSource, c.tipName(), c.hand_links);
-  c.validation->attachObject(kSource, c.tipName(), c.hand_links);
+  for (CollisionScene* w : c.both()) {
+    w->setState(s.joints, s.gripper_opening);
+    w->setObjectPose(kSource, pose);
+    w->attachObject(kSource, c.tipName(), c.hand_links);
+  }
   c.source_attached = true;
 }
 
@@ -269,19 +252,17 @@ void PlannerContext::detachSource() {
   Impl& c = *impl_;
   const Situation& s = situation();
   if (!c.source_attached) return;
-  c.world.detachObject(kSource);
-  c.validation->detachObject(kSource);
-  c.world.setObjectPose(kSource, s.source_pose);
-  c.validation->setObjectPose(kSource, s.source_pose);
+  for (CollisionScene* w : c.both()) {
+    w->detachObject(kSource);
+    w->setObjectPose(kSource, s.source_pose);
+  }
   c.source_attached = false;
 }
 
 void PlannerContext::allowSourceInHand(bool allowed) {
   Impl& c = *impl_;
-  for (const std::string& link : c.hand_links) {
-    c.world.allowed().setAllowed(kSource, link, allowed);
-    c.validation->allowed().setAllowed(kSource, link, allowed);
-  }
+  for (const std::string& link : c.hand_links)
+    for (CollisionScene* w : c.both()) w->allowed().setAllowed(kSource, link, allowed);
 }
 
 }  // namespace decant

@@ -2,5 +2,6 @@ decant_layer(collision
   SOURCES
     allowed_collision_matrix.cpp
     collision_world.cpp
+    trajectory_check.cpp
   PUBLIC_DEPS decant::kinematics
   PRIVATE_DEPS fcl ccd)

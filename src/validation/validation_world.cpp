@@ -613,31 +613,7 @@ bool ValidationWorld::inCollision(const Eigen::VectorXd& q, double gripper_openi
 
 TrajectoryCheck ValidationWorld::checkTrajectory(const JointTrajectory& trajectory,
                                                  const TrajectoryCheckOptions& options) {
-  Impl& w = *impl_;
-  TrajectoryCheck report;
-  // Checks one state; on a collision fills the report (pair and depth of the deepest contact).
-  const auto visit = [&](const Eigen::VectorXd& q, double opening, double t) {
-    setState(q, opening);
-    ++report.states_checked;
-    if (!inCollision()) return true;
-    CollisionRequest request;
-    request.contacts = true;
-    request.max_contacts = std::numeric_limits<std::size_t>::max();
-    const CollisionResult result = check(request);
-    report.valid = false;
-    report.first_invalid_time = t;
-    const Contact* deepest = nullptr;
-    for (const Contact& c : result.contacts)
-      if (deepest == nullptr || c.depth > deepest->depth) deepest = &c;
-    if (deepest != nullptr) {
-      report.body_a = deepest->body_a;
-      report.body_b = deepest->body_b;
-      report.penetration_depth = deepest->depth;
-    }
-    return false;
-  };
-  forEachTrajectoryState(*w.model, w.tip_data, trajectory, options, visit);
-  return report;
+  return decant::checkTrajectory(*this, impl_->tip_data, trajectory, options);
 }
 
 }  // namespace decant

@@ -3,6 +3,8 @@
 
 #include "decant/validation/validation_world.hpp"
 
+#include "decant/collision/collision_world.hpp"
+
 #include "validation_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -30,8 +32,9 @@ JointTrajectory through(const std::vector<Eigen::VectorXd>& waypoints) {
 }
 
 /// The arm with a 4 mm plate standing radially at azimuth `angle`, across link2's sweep at
-/// shoulder height (radii 0.5 to 0.9).
-ValidationWorld& withPlate(ValidationWorld& world, double angle) {
+/// shoulder height (radii 0.5 to 0.9), in either world.
+template <typename World>
+World& withPlate(World& world, double angle) {
   const Pose plate = makePose(Vec3(0.7 * std::cos(angle), 0.7 * std::sin(angle), test::kArmShoulder), Vec3(0, 0, angle));
   world.addObject("plate", {named("sheet", Shape::box(0.4, 0.004, 0.1))}, plate);
   return world;
@@ -74,6 +77,32 @@ TEST(TrajectoryCheck, FirstInvalidTimeFollowsTheObstacle) {
     ASSERT_FALSE(check.valid) << angle;
     EXPECT_NEAR(check.first_invalid_time, (angle - 0.04) / 2.5, 0.03 / 2.5) << angle;
   }
+}
+
+TEST(TrajectoryCheck, BothWorldsAnswerTheSameSweepThroughTheSharedInterface) {
+  // One builder and one check over CollisionScene serve the FCL planning world and the Bullet
+  // validation world; built alike, they find the same first hit of the same pair.
+  CollisionWorld fcl(test::armRobot());
+  ValidationWorld bullet(test::armRobot());
+  const JointTrajectory trajectory = through({q2(0.0, 0.0), q2(2.5, 0.0)});
+  std::vector<TrajectoryCheck> checks;
+  for (CollisionScene* world : {static_cast<CollisionScene*>(&fcl), static_cast<CollisionScene*>(&bullet)}) {
+    withPlate(*world, 1.0);
+    KinematicData scratch(world->model());
+    checks.push_back(checkTrajectory(*world, scratch, trajectory));
+  }
+  for (const TrajectoryCheck& check : checks) {
+    ASSERT_FALSE(check.valid);
+    EXPECT_NEAR(check.first_invalid_time, (1.0 - 0.04) / 2.5, 0.03 / 2.5);
+    EXPECT_TRUE((check.body_a == "link2" && check.body_b == "plate") || (check.body_a == "plate" && check.body_b == "link2"))
+        << check.body_a << " " << check.body_b;
+  }
+  EXPECT_EQ(checks[0].states_checked, checks[1].states_checked);
+  EXPECT_DOUBLE_EQ(checks[0].first_invalid_time, checks[1].first_invalid_time);
+  // The member function of the validation world is the same check.
+  ValidationWorld again(test::armRobot());
+  withPlate(again, 1.0);
+  EXPECT_DOUBLE_EQ(again.checkTrajectory(trajectory).first_invalid_time, checks[1].first_invalid_time);
 }
 
 TEST(TrajectoryCheck, AValidTrajectoryIsValid) {

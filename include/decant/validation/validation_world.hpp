@@ -3,8 +3,8 @@
 // planning world (never from FCL objects), used to re-check finished plans densely. Same body
 // names and allowed-collision rules as CollisionWorld. Not thread-safe; one per thread.
 
-#include "decant/collision/allowed_collision_matrix.hpp"
-#include "decant/collision/collision_request.hpp"
+#include "decant/collision/collision_scene.hpp"
+#include "decant/collision/trajectory_check.hpp"
 #include "decant/kinematics/joint_trajectory.hpp"
 #include "decant/kinematics/kinematic_model.hpp"
 #include "decant/kinematics/trajectory_sampling.hpp"
@@ -18,60 +18,54 @@
 
 namespace decant {
 
-/// The first problem found along a trajectory, or that there was none.
-struct TrajectoryCheck {
-  bool valid = true;
-  double first_invalid_time = 0.0;  ///< [s] of the first colliding sample.
-  std::string body_a, body_b;       ///< The colliding pair at that time.
-  double penetration_depth = 0.0;   ///< Deepest penetration of that pair [m].
-  std::size_t states_checked = 0;   ///< Interpolated states checked.
-};
-
 /// The Bullet validation world.
-class ValidationWorld {
+class ValidationWorld final : public CollisionScene {
 public:
   /// A world holding the robot of `model` at the origin, with its default allowed pairs.
   explicit ValidationWorld(std::shared_ptr<const KinematicModel> model, double link_padding = 0.0);
-  ~ValidationWorld();
+  ~ValidationWorld() override;
   ValidationWorld(const ValidationWorld&) = delete;
   ValidationWorld& operator=(const ValidationWorld&) = delete;
 
   /// The kinematic model of the robot.
-  const KinematicModel& model() const;
+  const KinematicModel& model() const override;
   /// The robot's base link pose in the world.
-  void setBasePose(const Pose& base_pose);
+  void setBasePose(const Pose& base_pose) override;
   /// Adds the table, receiver, source ("source") and obstacles of a scene; sets the base pose.
-  void addScene(const SceneModel& scene, const ModelLibrary& library, double padding = 0.0);
+  void addScene(const SceneModel& scene, const ModelLibrary& library, double padding = 0.0) override;
   /// Adds a static object; throws InvalidArgument on a duplicate name.
   void addObject(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose,
-                 double padding = 0.0, double scale = 1.0);
+                 double padding = 0.0, double scale = 1.0) override;
   /// Moves a static object.
-  void setObjectPose(const std::string& name, const Pose& pose);
+  void setObjectPose(const std::string& name, const Pose& pose) override;
   /// Removes an object (static or attached).
-  void removeObject(const std::string& name);
+  void removeObject(const std::string& name) override;
   /// True when an object has this name.
-  bool hasObject(const std::string& name) const;
+  bool hasObject(const std::string& name) const override;
   /// Attaches a static object to a link at the current state; touch_links may touch it.
-  void attachObject(const std::string& name, const std::string& link, const std::vector<std::string>& touch_links);
+  void attachObject(const std::string& name, const std::string& link,
+                    const std::vector<std::string>& touch_links) override;
   /// Attaches new shapes to a link at a fixed pose in the link frame.
   void attachObject(const std::string& name, const std::vector<CollisionShape>& shapes, const std::string& link,
-                    const Pose& pose_in_link, const std::vector<std::string>& touch_links, double padding = 0.0);
+                    const Pose& pose_in_link, const std::vector<std::string>& touch_links,
+                    double padding = 0.0) override;
   /// Detaches an object, leaving it at its current world pose.
-  void detachObject(const std::string& name);
+  void detachObject(const std::string& name) override;
   /// The allowed-collision matrix.
-  AllowedCollisionMatrix& allowed();
+  AllowedCollisionMatrix& allowed() override;
   /// Read-only allowed-collision matrix.
-  const AllowedCollisionMatrix& allowed() const;
+  const AllowedCollisionMatrix& allowed() const override;
 
   /// Sets the arm configuration and gripper opening.
-  void setState(const Eigen::VectorXd& q, double gripper_opening = 0.0);
+  void setState(const Eigen::VectorXd& q, double gripper_opening = 0.0) override;
   /// Runs a query at the current state (contacts filtered on distance < 0).
-  CollisionResult check(const CollisionRequest& request) const;
+  CollisionResult check(const CollisionRequest& request) const override;
   /// True when any non-allowed pair penetrates at the current state.
-  bool inCollision() const;
+  bool inCollision() const override;
   /// Sets the state, then inCollision().
-  bool inCollision(const Eigen::VectorXd& q, double gripper_opening = 0.0);
-  /// Re-checks a trajectory densely and reports the first invalid time, pair and depth.
+  bool inCollision(const Eigen::VectorXd& q, double gripper_opening = 0.0) override;
+  /// Re-checks a trajectory densely (decant::checkTrajectory in this world) and reports the first
+  /// invalid time, the deepest pair and its depth.
   TrajectoryCheck checkTrajectory(const JointTrajectory& trajectory, const TrajectoryCheckOptions& options = {});
 
 private:
