@@ -147,7 +147,8 @@ struct CalibrationOutcome {
   int failed = 0;
 };
 
-CalibrationOutcome calibrateAndTest(TrxHandSim& hand, int trials, const std::string& path) {
+CalibrationOutcome calibrateAndTest(TrxHandSim& hand, int trials, const std::string& path,
+                                    const std::string& lifts_path) {
   CalibrationOutcome out;
   // The routine a user runs once: each known mass lifted `trials` times and, in each lift, held
   // still for 1 s at every calibration tilt (the pour's range), after 0.5 s to settle.
@@ -179,6 +180,7 @@ CalibrationOutcome calibrateAndTest(TrxHandSim& hand, int trials, const std::str
   CalibrationFitParameters fit;
   fit.method = CalibrationMethod::FingertipCorrection;
   calibrator.fit(fit).save(path);  // the user's one-time routine: fit, save, load at start-up
+  if (!lifts_path.empty()) saveCalibrationLifts(lifts_path, calibrator.lifts());  // for `decant tactile calibrate`
   out.calibration = MassCalibration::load(path);
   std::vector<CalibrationLift> upright_lifts;
   for (std::size_t k = 0; k < upright.size(); ++k)
@@ -565,7 +567,7 @@ double servoSettling(const DeformableObject& object, std::uint64_t seed) {
 }
 
 int run(const std::vector<std::string>& raw, std::ostream& out) {
-  const BenchArgs args(raw, {"--json", "--seed"}, {"--quick"});
+  const BenchArgs args(raw, {"--json", "--seed", "--save-lifts"}, {"--quick"});
   const bool quick = args.has("--quick");
   const std::uint64_t seed = args.getUnsigned("--seed", 1);
   const Stopwatch clock;
@@ -577,7 +579,7 @@ int run(const std::vector<std::string>& raw, std::ostream& out) {
   const int fd = mkstemp(pattern.data());
   if (fd < 0) throw Error("bench tactile: cannot create a temporary file like " + pattern);
   close(fd);
-  const CalibrationOutcome cal = calibrateAndTest(hand, quick ? 1 : 3, pattern);
+  const CalibrationOutcome cal = calibrateAndTest(hand, quick ? 1 : 3, pattern, args.get("--save-lifts", ""));
   std::filesystem::remove(pattern);
   PourOutcome pours;
   const std::pair<GranularMaterial, double> materials[] = {

@@ -3,8 +3,9 @@ add_executable(decant
   serve_command.cpp
   plan_command.cpp
   report_command.cpp
-  store_command.cpp)
-target_link_libraries(decant PRIVATE decant::core decant::model decant::service)
+  store_command.cpp
+  tactile_command.cpp)
+target_link_libraries(decant PRIVATE decant::core decant::model decant::tactile decant::service)
 target_compile_options(decant PRIVATE ${DECANT_WARNINGS})
 if(DECANT_BUILD_BENCHMARKS)
   target_link_libraries(decant PRIVATE decant_bench)

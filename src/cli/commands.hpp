@@ -25,6 +25,8 @@ int planCommand(const std::vector<std::string>& args);
 int reportCommand(const std::vector<std::string>& args);
 /// `decant store export|import|stats|prune ...`.
 int storeCommand(const std::vector<std::string>& args);
+/// `decant tactile calibrate --lifts FILE --out FILE [--method seed|fingertip] [--json]`.
+int tactileCommand(const std::vector<std::string>& args);
 
 // ---------------------------------------------------------------------------------------------
 // What `decant plan` and `decant report` share (plan_command.cpp).

@@ -36,6 +36,8 @@ void usage(std::ostream& out) {
          "      report an executed plan's outcome: a success warm-starts, a failure poisons; `decant report help`\n"
          "  store export|import|stats|prune --store FILE [...]\n"
          "      the experience store: JSON lines out and in, counts, pruning by age or count; `decant store help`\n"
+         "  tactile calibrate --lifts FILE.jsonl --out FILE.yaml [--method seed|fingertip] [--json]\n"
+         "      fit the tactile mass calibration from recorded holds; `decant tactile help`\n"
 #ifdef DECANT_WITH_BENCH
          "  bench ik [--robot NAME|FILE.urdf] [--base LINK --tip LINK] [--samples N] [--seed S] [--quick] [--json FILE]\n"
          "      inverse kinematics under the TRAC-IK protocol, decant beside KDL\n"
@@ -49,7 +51,7 @@ void usage(std::ostream& out) {
          "      evaluations to 95 % of the best score, cold versus warm-started from the store\n"
          "  bench planners [--robot NAME] [--situations N] [--seed S] [--quick] [--verbose] [--json FILE]\n"
          "      valid rate, time and evaluations of every planner on random situations, cold and warm\n"
-         "  bench tactile [--quick] [--json FILE]\n"
+         "  bench tactile [--seed S] [--quick] [--save-lifts FILE.jsonl] [--json FILE]\n"
          "      mass estimation, reactive grasping, rigidity estimation and the tactile servo in simulation\n"
          "  bench success [--robot NAME] [--trials N] [--seed S] [--episodes E] [--quick] [--verbose]\n"
          "                [--json FILE] [--markdown FILE]\n"
@@ -139,6 +141,7 @@ int main(int argc, char** argv) {
     if (args[0] == "plan") return decant::cli::planCommand(rest);
     if (args[0] == "report") return decant::cli::reportCommand(rest);
     if (args[0] == "store") return decant::cli::storeCommand(rest);
+    if (args[0] == "tactile") return decant::cli::tactileCommand(rest);
     std::cerr << "decant: unknown command '" << args[0] << "'\n";
     usage(std::cerr);
     return kExitUsage;

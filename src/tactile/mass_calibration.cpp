@@ -1,6 +1,7 @@
 #include "decant/tactile/mass_calibration.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/json.hpp"
 #include "decant/core/units.hpp"
 #include "decant/tactile/mass_estimator.hpp"
 
@@ -127,6 +128,133 @@ MassCalibration MassCalibration::load(const std::string& path) {
   } catch (const Error& e) {
     throw Error(std::string(e.what()) + " (in '" + path + "')");
   }
+}
+
+std::string toJsonLine(const CalibrationLift& lift) {
+  std::string out = "{\"known_mass_kg\":";
+  appendJsonNumber(out, lift.known_mass);
+  out += ",\"raw_mass_kg\":";
+  appendJsonNumber(out, lift.raw_mass);
+  if (lift.forces) {
+    const HoldForces& h = *lift.forces;
+    out += ",\"forces_n\":[";
+    for (int i = 0; i < kHandFingers; ++i) {
+      out += i ? ",[" : "[";
+      for (int c = 0; c < 3; ++c) {
+        if (c) out += ',';
+        appendJsonNumber(out, h.force[static_cast<std::size_t>(i)][c]);
+      }
+      out += ']';
+    }
+    out += "],\"contact_angles_rad\":[";
+    for (int i = 0; i < kHandFingers; ++i) {
+      if (i) out += ',';
+      appendJsonNumber(out, h.contact_angle[static_cast<std::size_t>(i)]);
+    }
+    out += "],\"hand_to_world\":[";
+    for (int r = 0; r < 3; ++r) {
+      out += r ? ",[" : "[";
+      for (int c = 0; c < 3; ++c) {
+        if (c) out += ',';
+        appendJsonNumber(out, h.hand_to_world(r, c));
+      }
+      out += ']';
+    }
+    out += ']';
+  }
+  out += '}';
+  return out;
+}
+
+namespace {
+
+/// The number at `value`, which `name` names in messages.
+double jsonNumber(const JsonValue* value, const std::string& name) {
+  if (value == nullptr) throw Error("calibration lift: field '" + name + "' is missing");
+  if (value->kind != JsonValue::Kind::Number)
+    throw Error("calibration lift: field '" + name + "' is " + jsonKindName(value->kind) + ", not a number");
+  if (!std::isfinite(value->number)) throw Error("calibration lift: field '" + name + "' is not finite");
+  return value->number;
+}
+
+/// The `count` numbers of the array at `value`.
+std::vector<double> jsonNumbers(const JsonValue* value, const std::string& name, std::size_t count) {
+  if (value == nullptr) throw Error("calibration lift: field '" + name + "' is missing");
+  if (value->kind != JsonValue::Kind::Array || value->items.size() != count)
+    throw Error("calibration lift: field '" + name + "' must be an array of " + std::to_string(count));
+  std::vector<double> out;
+  for (std::size_t k = 0; k < count; ++k)
+    out.push_back(jsonNumber(&value->items[k], name + "[" + std::to_string(k) + "]"));
+  return out;
+}
+
+/// The three rows of three numbers at `value`.
+std::array<Vec3, 3> jsonRows(const JsonValue* value, const std::string& name) {
+  if (value == nullptr) throw Error("calibration lift: field '" + name + "' is missing");
+  if (value->kind != JsonValue::Kind::Array || value->items.size() != 3)
+    throw Error("calibration lift: field '" + name + "' must be an array of 3 arrays of 3");
+  std::array<Vec3, 3> rows;
+  for (std::size_t r = 0; r < 3; ++r) {
+    const std::vector<double> row = jsonNumbers(&value->items[r], name + "[" + std::to_string(r) + "]", 3);
+    rows[r] = Vec3(row[0], row[1], row[2]);
+  }
+  return rows;
+}
+
+}  // namespace
+
+CalibrationLift calibrationLiftFromJson(const std::string& line) {
+  JsonValue root;
+  try {
+    root = parseJson(line);
+  } catch (const Error& e) {
+    throw Error(std::string("calibration lift: not JSON: ") + e.what());
+  }
+  if (root.kind != JsonValue::Kind::Object) throw Error("calibration lift: expected a JSON object");
+  for (const JsonField& f : root.fields)
+    if (f.first != "known_mass_kg" && f.first != "raw_mass_kg" && f.first != "forces_n" &&
+        f.first != "contact_angles_rad" && f.first != "hand_to_world")
+      throw Error("calibration lift: unknown field '" + f.first + "'");
+  CalibrationLift lift(jsonNumber(root.find("known_mass_kg"), "known_mass_kg"),
+                       jsonNumber(root.find("raw_mass_kg"), "raw_mass_kg"));
+  if (!(lift.known_mass > 0.0)) throw Error("calibration lift: field 'known_mass_kg' must be positive");
+  const bool any = root.find("forces_n") || root.find("contact_angles_rad") || root.find("hand_to_world");
+  if (any) {
+    HoldForces h;
+    h.force = jsonRows(root.find("forces_n"), "forces_n");
+    const std::vector<double> angles = jsonNumbers(root.find("contact_angles_rad"), "contact_angles_rad", 3);
+    for (std::size_t i = 0; i < 3; ++i) h.contact_angle[i] = angles[i];
+    const std::array<Vec3, 3> rows = jsonRows(root.find("hand_to_world"), "hand_to_world");
+    for (int r = 0; r < 3; ++r) h.hand_to_world.row(r) = rows[static_cast<std::size_t>(r)].transpose();
+    if ((h.hand_to_world.transpose() * h.hand_to_world - Eigen::Matrix3d::Identity()).norm() > 1e-6)
+      throw Error("calibration lift: field 'hand_to_world' is not a rotation");
+    lift.forces = h;
+  }
+  return lift;
+}
+
+void saveCalibrationLifts(const std::string& path, const std::vector<CalibrationLift>& lifts) {
+  std::ofstream out(path);
+  if (!out) throw Error("calibration lifts: cannot write '" + path + "'");
+  for (const CalibrationLift& lift : lifts) out << toJsonLine(lift) << '\n';
+  if (!out) throw Error("calibration lifts: writing '" + path + "' failed");
+}
+
+std::vector<CalibrationLift> loadCalibrationLifts(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("calibration lifts: cannot read '" + path + "'");
+  std::vector<CalibrationLift> lifts;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    try {
+      lifts.push_back(calibrationLiftFromJson(line));
+    } catch (const Error& e) {
+      throw Error(path + ":" + std::to_string(number) + ": " + e.what());
+    }
+  }
+  return lifts;
 }
 
 double correctedRawMass(const FingertipCorrection& correction, const std::array<Vec3, kHandFingers>& tared,

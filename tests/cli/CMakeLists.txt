@@ -65,3 +65,17 @@ if(DECANT_BUILD_BENCHMARKS)
 endif()
 # The service clients: `decant plan`, `report` and `store` in process and against a real server.
 include(${CMAKE_CURRENT_SOURCE_DIR}/service_cli.cmake)
+# The tactile calibration tool on holds recorded by `decant bench tactile --quick --save-lifts`
+# (tests/cli/data): the fingertip fit reproduces them within 1 g; bad input names the file and line.
+add_test(NAME cli.tactile_calibrate_fingertip COMMAND decant tactile calibrate
+  --lifts ${CMAKE_CURRENT_SOURCE_DIR}/data/calibration_lifts.jsonl --out ${CMAKE_CURRENT_BINARY_DIR}/calibration.yaml
+  --method fingertip --json)
+set_tests_properties(cli.tactile_calibrate_fingertip PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"method\":\"fingertip\",\"lifts\":24,.*\"max_error_g\":0\\.")
+add_test(NAME cli.tactile_calibrate_bad_line COMMAND decant tactile calibrate
+  --lifts ${CMAKE_CURRENT_SOURCE_DIR}/data/calibration_lifts_bad.jsonl --out ${CMAKE_CURRENT_BINARY_DIR}/bad.yaml)
+set_tests_properties(cli.tactile_calibrate_bad_line PROPERTIES
+  PASS_REGULAR_EXPRESSION "calibration_lifts_bad.jsonl:3: calibration lift: field 'raw_mass_kg' is missing")
+add_test(NAME cli.tactile_calibrate_bad_method COMMAND decant tactile calibrate
+  --lifts ${CMAKE_CURRENT_SOURCE_DIR}/data/calibration_lifts.jsonl --out ${CMAKE_CURRENT_BINARY_DIR}/x.yaml --method best)
+set_tests_properties(cli.tactile_calibrate_bad_method PROPERTIES WILL_FAIL TRUE)

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 namespace decant {
@@ -242,6 +243,67 @@ TEST(FingertipCorrection, TheEstimatorAppliesItBeforeEquation21) {
   EXPECT_EQ(e.tared_force[0], Vec3(1.0, 0.0, 2.0));  // uncorrected, for the calibrator
   p.calibration.fingertip.matrices[2](1, 1) = std::numeric_limits<double>::infinity();
   EXPECT_THROW(MassEstimator{p}, InvalidArgument);
+}
+
+TEST(CalibrationLifts, JsonLinesRoundTripAndBadInputNamesTheLineAndField) {
+  RandomStream random(3);
+  const std::array<Eigen::Matrix3d, kHandFingers> sensors{sensitivity(random), sensitivity(random), sensitivity(random)};
+  std::vector<CalibrationLift> lifts{CalibrationLift(0.1, 0.0987)};
+  for (int h = 0; h < 3; ++h) lifts.push_back(syntheticHold(0.2 + 0.01 * h, random, sensors, {0.0, 0.0, 0.0}));
+  const std::string path = (std::filesystem::temp_directory_path() / "decant_test_lifts.jsonl").string();
+  saveCalibrationLifts(path, lifts);
+  const std::vector<CalibrationLift> back = loadCalibrationLifts(path);
+  ASSERT_EQ(back.size(), lifts.size());
+  EXPECT_FALSE(back[0].forces.has_value());
+  for (std::size_t k = 0; k < lifts.size(); ++k) {
+    EXPECT_EQ(back[k].known_mass, lifts[k].known_mass);  // shortest exact form: bit for bit
+    EXPECT_EQ(back[k].raw_mass, lifts[k].raw_mass);
+    if (!lifts[k].forces) continue;
+    ASSERT_TRUE(back[k].forces.has_value());
+    for (int i = 0; i < kHandFingers; ++i) {
+      EXPECT_EQ(back[k].forces->force[static_cast<std::size_t>(i)], lifts[k].forces->force[static_cast<std::size_t>(i)]);
+      EXPECT_EQ(back[k].forces->contact_angle[static_cast<std::size_t>(i)],
+                lifts[k].forces->contact_angle[static_cast<std::size_t>(i)]);
+    }
+    EXPECT_EQ(back[k].forces->hand_to_world, lifts[k].forces->hand_to_world);
+  }
+  auto message = [](const std::string& line) {
+    try {
+      calibrationLiftFromJson(line);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(R"({"known_mass_kg":0.2})").find("'raw_mass_kg' is missing"), std::string::npos);
+  EXPECT_NE(message(R"({"known_mass_kg":"0.2","raw_mass_kg":0.2})").find("'known_mass_kg' is a string"), std::string::npos);
+  EXPECT_NE(message(R"({"known_mass_kg":-1,"raw_mass_kg":0.2})").find("must be positive"), std::string::npos);
+  EXPECT_NE(message(R"({"known_mass_kg":0.2,"raw_mass_kg":0.2,"mass":1})").find("unknown field 'mass'"), std::string::npos);
+  EXPECT_NE(message(R"({"known_mass_kg":0.2,"raw_mass_kg":0.2,"forces_n":[[0,0,1],[0,0,1],[0,0,1]]})")
+                .find("'contact_angles_rad' is missing"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"known_mass_kg":0.2,"raw_mass_kg":0.2,"forces_n":[[0,0,1],[0,0,1],[0,0]],)"
+                    R"("contact_angles_rad":[0,0,0],"hand_to_world":[[1,0,0],[0,1,0],[0,0,1]]})")
+                .find("'forces_n[2]' must be an array of 3"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"known_mass_kg":0.2,"raw_mass_kg":0.2,"forces_n":[[0,0,1],[0,0,1],[0,0,1]],)"
+                    R"("contact_angles_rad":[0,0,0],"hand_to_world":[[2,0,0],[0,1,0],[0,0,1]]})")
+                .find("not a rotation"),
+            std::string::npos);
+  EXPECT_NE(message("{not json").find("not JSON"), std::string::npos);
+  {
+    std::ofstream out(path);
+    out << "# recorded holds\n\n" << toJsonLine(lifts[1]) << "\n{\"known_mass_kg\":0.2}\n";
+  }
+  try {
+    loadCalibrationLifts(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":4: calibration lift: field 'raw_mass_kg' is missing"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(path);
+  EXPECT_THROW(loadCalibrationLifts("/no/such/lifts.jsonl"), Error);
 }
 
 }  // namespace

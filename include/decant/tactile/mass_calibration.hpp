@@ -109,6 +109,18 @@ struct CalibrationFitParameters {
 /// corrected raw masses. Throws InvalidArgument naming `lifts` or `parameters`.
 MassCalibration fitMassCalibration(const std::vector<CalibrationLift>& lifts, const CalibrationFitParameters& parameters = {});
 
+/// One lift as a line of JSON: {"known_mass_kg", "raw_mass_kg"} and, when recorded, "forces_n"
+/// (three [fx, fy, fz] in the fingertip frames), "contact_angles_rad" (three) and "hand_to_world"
+/// (three rows of three), so that an executive can log its calibration holds and fit them later.
+std::string toJsonLine(const CalibrationLift& lift);
+/// Parses toJsonLine() text; throws Error naming the missing or bad field.
+CalibrationLift calibrationLiftFromJson(const std::string& line);
+/// Writes one JSON line per lift to path; throws Error naming the path on failure.
+void saveCalibrationLifts(const std::string& path, const std::vector<CalibrationLift>& lifts);
+/// Reads a file of JSON lines (blank lines and lines starting with # are skipped); throws Error
+/// naming "path:line" and the field.
+std::vector<CalibrationLift> loadCalibrationLifts(const std::string& path);
+
 /// Seed 000 eq. (2.1) with the correction: |e_z . sum_i R F_i(phi_i) C_i f_i| / g [kg] of tared forces.
 double correctedRawMass(const FingertipCorrection& correction, const std::array<Vec3, kHandFingers>& tared,
                         const std::array<double, kHandFingers>& contact_angle, const Eigen::Matrix3d& hand_to_world);
