@@ -388,13 +388,17 @@ grpc::Status PlanningEngine::simulatePour(const v1::SimulatePourRequest& request
     pour.selector = &selector;
     pour.seed = query.seed;
     pour.cancel = control.cancel;
+    double grip_force = 0.0;  // as the grasp left it
     pour.on_state = [&](const TraceEntry& entry) {
+      if (entry.state == "grasp" && simulator.holding()) grip_force = simulator.truth().grip_force;
       if (client_gone) return;
       v1::SimulatePourEvent event;
       encodeStateEvent(entry, event.mutable_state());
       if (!emit(event)) client_gone = true;
     };
-    PouringProcedure procedure(robot, *context, situation, pour);
+    PouringParameters parameters;
+    parameters.grip_force = query.grip_force;
+    PouringProcedure procedure(robot, *context, situation, pour, parameters);
     const PouringResult result = procedure.run();
     if (store != nullptr) store->saveState(selection_key, selector.toJson());
 
@@ -413,6 +417,7 @@ grpc::Status PlanningEngine::simulatePour(const v1::SimulatePourRequest& request
     out->set_duration(result.duration);
     out->set_plan_ms(result.plan_ms);
     out->set_regrasps(result.regrasps);
+    out->set_grip_force(grip_force);
     for (const std::string& planner : result.poisoned) out->add_poisoned(planner);
     if (!emit(event)) return grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading the stream");
     return grpc::Status::OK;

@@ -3,6 +3,7 @@
 #include "decant/core/error.hpp"
 #include "decant/model/model_error.hpp"
 #include "decant/planners/parameter_table.hpp"
+#include "decant/sim/simulated_robot.hpp"
 
 #include <Eigen/Geometry>
 
@@ -48,6 +49,8 @@ constexpr double kMaxContinuousJoint = 100.0;
 constexpr double kDefaultFlowDuration = 60.0;
 constexpr double kMaxFlowDuration = 3600.0;
 constexpr double kDefaultRobotSeconds = 600.0;
+/// The simulated gripper's force range [N] (SimulatedRobotOptions::max_grip_force).
+const double kMaxGripForce = SimulatedRobotOptions().max_grip_force;
 
 std::string join(const std::string& prefix, const std::string& field) {
   return prefix.empty() ? field : prefix + "." + field;
@@ -823,6 +826,11 @@ PourSimulationQuery RequestDecoder::simulation(const v1::SimulatePourRequest& re
   } else {
     inRange(request.max_robot_seconds(), leftOpenRange(0.0, limits_.max_robot_seconds), "max_robot_seconds");
     query.max_robot_seconds = request.max_robot_seconds();
+  }
+  finite(request.grip_force(), "grip_force");
+  if (request.grip_force() != 0.0) {
+    inRange(request.grip_force(), leftOpenRange(0.0, kMaxGripForce), "grip_force");
+    query.grip_force = request.grip_force();
   }
   query.known_fill = request.known_fill();
   query.spreading = request.spreading();

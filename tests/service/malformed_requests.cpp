@@ -1403,6 +1403,10 @@ std::vector<Corruption> catalogue() {
     b.simulation->set_max_robot_seconds(rng.pick(std::vector<double>{-1.0, limits.max_robot_seconds + 1.0, 1e300, -kInf, kNaN}));
     return {"max_robot_seconds", "robot seconds " + std::to_string(b.simulation->max_robot_seconds())};
   });
+  add("bad_grip_force", {kSimulate}, kAny, [](Base& b, Rng& rng, const ServiceLimits&) -> Damage {
+    b.simulation->set_grip_force(rng.pick(std::vector<double>{-1.0, -1e-9, 100.5, 1e300, kNaN, kInf}));
+    return {"grip_force", "grip force " + std::to_string(b.simulation->grip_force())};
+  });
   add("missing_simulation_value", {kSimulate}, kExplicit, [](Base& b, Rng& rng, const ServiceLimits&) -> Damage {
     switch (rng.index(3)) {
       case 0: b.simulation->clear_material(); return {"material", "no material without a scene"};

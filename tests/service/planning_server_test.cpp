@@ -32,6 +32,7 @@
 #include <iostream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -840,6 +841,7 @@ TEST(PlanningServer, SimulatePourStreamsStateEventsThenTheResult) {
   EXPECT_LE(result.in_receiver(), 1.6 * 0.05);
   EXPECT_LE(result.spilled(), 0.1 * 0.05);
   EXPECT_GT(result.duration(), 0.0);
+  EXPECT_DOUBLE_EQ(result.grip_force(), 0.0);  // grasped by position
   // The state visits in robot-clock order, with the stages of the procedure among them.
   ASSERT_GE(states.size(), 5u);
   bool plan_grasp = false, flow = false;
@@ -860,6 +862,25 @@ TEST(PlanningServer, SimulatePourStreamsStateEventsThenTheResult) {
   EXPECT_LE(states.back().exit_time(), result.duration() + 1e-9);
   // The run's plans went into the store.
   EXPECT_GE(stats(*s.stub).store_by_planner().at("grasp"), 1);
+}
+
+TEST(PlanningServer, SimulatePourGripsByForceWhenAsked) {
+  TestServer s;
+  v1::SimulatePourRequest request;
+  *request.mutable_situation() = sceneSituation();
+  request.set_known_fill(true);
+  request.set_seed(3);
+  request.set_grip_force(20.0);
+  auto c = context();
+  std::unique_ptr<grpc::ClientReader<v1::SimulatePourEvent>> reader = s.stub->SimulatePour(c.get(), request);
+  v1::SimulatePourEvent event;
+  std::optional<v1::PourResult> result;
+  while (reader->Read(&event))
+    if (event.has_result()) result = event.result();
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_TRUE(result.has_value());
+  ASSERT_TRUE(result->success()) << result->failure() << " at " << result->failed_state() << ": " << result->reason();
+  EXPECT_DOUBLE_EQ(result->grip_force(), 20.0);
 }
 
 // --- Stats -------------------------------------------------------------------------------------

@@ -521,6 +521,7 @@ TEST(RequestDecoder, PourSimulations) {
   EXPECT_DOUBLE_EQ(defaults.max_flow_duration, 60.0);
   EXPECT_DOUBLE_EQ(defaults.max_robot_seconds, 600.0);
   EXPECT_TRUE(defaults.use_store);
+  EXPECT_FALSE(defaults.grip_force.has_value());  // by position
 
   r.set_material("water");
   r.set_fill_mass(0.3);
@@ -529,7 +530,10 @@ TEST(RequestDecoder, PourSimulations) {
   r.set_max_robot_seconds(100);
   r.set_use_store(false);
   r.set_seed(5);
+  r.set_grip_force(20.0);
   const PourSimulationQuery q = decoder().simulation(r);
+  ASSERT_TRUE(q.grip_force.has_value());
+  EXPECT_DOUBLE_EQ(*q.grip_force, 20.0);
   EXPECT_EQ(q.material.name, "water");
   EXPECT_DOUBLE_EQ(q.target_amount, 0.3);
   EXPECT_DOUBLE_EQ(q.max_flow_duration, 20.0);
@@ -537,6 +541,13 @@ TEST(RequestDecoder, PourSimulations) {
   EXPECT_FALSE(q.use_store);
   EXPECT_EQ(q.seed, 5u);
 
+  r.set_grip_force(-1.0);
+  expectRefused([&] { decoder().simulation(r); }, "grip_force", "must be within (0, 100]");
+  r.set_grip_force(150.0);
+  expectRefused([&] { decoder().simulation(r); }, "grip_force", "must be within (0, 100]");
+  r.set_grip_force(std::numeric_limits<double>::quiet_NaN());
+  expectRefused([&] { decoder().simulation(r); }, "grip_force", "must be finite");
+  r.set_grip_force(0.0);
   r.set_target_amount(0.31);
   expectRefused([&] { decoder().simulation(r); }, "target_amount", "must not exceed fill_mass (0.3 kg)");
   r.set_target_amount(0.1);

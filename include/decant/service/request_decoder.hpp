@@ -104,6 +104,7 @@ struct PourSimulationQuery {
   std::uint64_t seed = 0;
   bool use_store = true;
   double max_robot_seconds = 600.0;      ///< [s].
+  std::optional<double> grip_force;      ///< [N] when the grasp closes by force.
 };
 
 /// Turns requests into planner queries against a catalog, within limits.
