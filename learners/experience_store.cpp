@@ -475,28 +475,9 @@ std::string toJsonLine(const Experience& e) {
 }
 
 
-/// The field key of object o of the given kind; nullptr if absent and optional; throws Error otherwise.
-const JsonValue* field(const JsonValue& o, const char* key, JsonValue::Kind kind, bool required) {
-  const JsonValue* value = o.find(key);
-  if (value == nullptr) {
-    if (required) throw Error(std::string("field '") + key + "' is missing");
-    return nullptr;
-  }
-  if (value->kind != kind)
-    throw Error(std::string("field '") + key + "' must be " + jsonKindName(kind) + ", not " +
-                jsonKindName(value->kind));
-  return value;
-}
-
 Eigen::VectorXd vectorField(const JsonValue& o, const char* key) {
-  const JsonValue& array = *field(o, key, JsonValue::Kind::Array, true);
-  Eigen::VectorXd v(static_cast<Eigen::Index>(array.items.size()));
-  for (std::size_t i = 0; i < array.items.size(); ++i) {
-    if (array.items[i].kind != JsonValue::Kind::Number)
-      throw Error(std::string("field '") + key + "[" + std::to_string(i) + "]' must be a number");
-    v[static_cast<Eigen::Index>(i)] = array.items[i].number;
-  }
-  return v;
+  const std::vector<double> numbers = jsonNumbers(*jsonField(o, key, JsonValue::Kind::Array), key);
+  return Eigen::Map<const Eigen::VectorXd>(numbers.data(), static_cast<Eigen::Index>(numbers.size()));
 }
 
 /// An experience from one exported line (its id is not kept: the store assigns new ones).
@@ -504,23 +485,23 @@ Experience fromJsonLine(const std::string& line) {
   const JsonValue o = parseJson(line);
   if (o.kind != JsonValue::Kind::Object) throw Error("expected a JSON object");
   Experience e;
-  e.planner = field(o, "planner", JsonValue::Kind::String, true)->text;
+  e.planner = jsonField(o, "planner", JsonValue::Kind::String, true)->text;
   e.features = vectorField(o, "features");
   e.parameters = vectorField(o, "parameters");
-  e.score = field(o, "score", JsonValue::Kind::Number, true)->number;
-  if (const auto* v = field(o, "poison", JsonValue::Kind::Bool, false)) e.poison = v->boolean;
-  if (const auto* v = field(o, "situation_json", JsonValue::Kind::String, false)) e.situation_json = v->text;
-  if (const auto* v = field(o, "outcome", JsonValue::Kind::String, false)) e.outcome = v->text;
-  if (const auto* v = field(o, "robot", JsonValue::Kind::String, false)) e.robot = v->text;
-  if (const auto* v = field(o, "container", JsonValue::Kind::String, false)) e.container = v->text;
-  if (const auto* v = field(o, "time", JsonValue::Kind::Number, false)) e.time = v->number;
-  if (const auto* list = field(o, "assessments", JsonValue::Kind::Array, false)) {
+  e.score = jsonField(o, "score", JsonValue::Kind::Number, true)->number;
+  if (const auto* v = jsonField(o, "poison", JsonValue::Kind::Bool, false)) e.poison = v->boolean;
+  if (const auto* v = jsonField(o, "situation_json", JsonValue::Kind::String, false)) e.situation_json = v->text;
+  if (const auto* v = jsonField(o, "outcome", JsonValue::Kind::String, false)) e.outcome = v->text;
+  if (const auto* v = jsonField(o, "robot", JsonValue::Kind::String, false)) e.robot = v->text;
+  if (const auto* v = jsonField(o, "container", JsonValue::Kind::String, false)) e.container = v->text;
+  if (const auto* v = jsonField(o, "time", JsonValue::Kind::Number, false)) e.time = v->number;
+  if (const auto* list = jsonField(o, "assessments", JsonValue::Kind::Array, false)) {
     for (const JsonValue& item : list->items) {
       if (item.kind != JsonValue::Kind::Object) throw Error("field 'assessments' must hold objects");
       Assessment a;
-      if (const auto* v = field(item, "stage", JsonValue::Kind::String, false)) a.stage = v->text;
-      if (const auto* v = field(item, "reason", JsonValue::Kind::String, false)) a.reason = v->text;
-      if (const auto* v = field(item, "bad", JsonValue::Kind::Bool, false)) a.bad = v->boolean;
+      if (const auto* v = jsonField(item, "stage", JsonValue::Kind::String, false)) a.stage = v->text;
+      if (const auto* v = jsonField(item, "reason", JsonValue::Kind::String, false)) a.reason = v->text;
+      if (const auto* v = jsonField(item, "bad", JsonValue::Kind::Bool, false)) a.bad = v->boolean;
       e.assessments.push_back(std::move(a));
     }
   }

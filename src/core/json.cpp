@@ -260,6 +260,31 @@ const JsonValue* JsonValue::find(std::string_view key) const {
   return found;
 }
 
+const JsonValue* jsonField(const JsonValue& object, std::string_view key, JsonValue::Kind kind, bool required) {
+  const JsonValue* value = object.find(key);
+  const std::string name(key);
+  if (value == nullptr) {
+    if (required) throw Error("field '" + name + "' is missing");
+    return nullptr;
+  }
+  if (value->kind != kind)
+    throw Error("field '" + name + "' must be " + jsonKindName(kind) + ", not " + jsonKindName(value->kind));
+  return value;
+}
+
+std::vector<double> jsonNumbers(const JsonValue& value, const std::string& name, long size) {
+  if (value.kind != JsonValue::Kind::Array || (size >= 0 && value.items.size() != static_cast<std::size_t>(size)))
+    throw Error("field '" + name + "' must be an array" + (size >= 0 ? " of " + std::to_string(size) : std::string()));
+  std::vector<double> out;
+  out.reserve(value.items.size());
+  for (std::size_t i = 0; i < value.items.size(); ++i) {
+    if (value.items[i].kind != JsonValue::Kind::Number)
+      throw Error("field '" + name + "[" + std::to_string(i) + "]' must be a number");
+    out.push_back(value.items[i].number);
+  }
+  return out;
+}
+
 const char* jsonKindName(JsonValue::Kind kind) {
   switch (kind) {
     case JsonValue::Kind::Null: return "null";

@@ -168,37 +168,54 @@ std::string toJsonLine(const CalibrationLift& lift) {
 
 namespace {
 
-/// The number at `value`, which `name` names in messages.
-double jsonNumber(const JsonValue* value, const std::string& name) {
-  if (value == nullptr) throw Error("calibration lift: field '" + name + "' is missing");
-  if (value->kind != JsonValue::Kind::Number)
-    throw Error("calibration lift: field '" + name + "' is " + jsonKindName(value->kind) + ", not a number");
-  if (!std::isfinite(value->number)) throw Error("calibration lift: field '" + name + "' is not finite");
-  return value->number;
+/// The finite number `value`, called `name` in messages.
+double finiteNumber(const JsonValue& value, const std::string& name) {
+  if (value.kind != JsonValue::Kind::Number)
+    throw Error("field '" + name + "' must be " + jsonKindName(JsonValue::Kind::Number) + ", not " +
+                jsonKindName(value.kind));
+  if (!std::isfinite(value.number)) throw Error("field '" + name + "' is not finite");
+  return value.number;
 }
 
-/// The `count` numbers of the array at `value`.
-std::vector<double> jsonNumbers(const JsonValue* value, const std::string& name, std::size_t count) {
-  if (value == nullptr) throw Error("calibration lift: field '" + name + "' is missing");
-  if (value->kind != JsonValue::Kind::Array || value->items.size() != count)
-    throw Error("calibration lift: field '" + name + "' must be an array of " + std::to_string(count));
-  std::vector<double> out;
-  for (std::size_t k = 0; k < count; ++k)
-    out.push_back(jsonNumber(&value->items[k], name + "[" + std::to_string(k) + "]"));
-  return out;
+/// Three finite numbers from the array `value`.
+Vec3 finiteVec3(const JsonValue& value, const std::string& name) {
+  const std::vector<double> v = jsonNumbers(value, name, 3);
+  for (std::size_t k = 0; k < 3; ++k)
+    if (!std::isfinite(v[k])) throw Error("field '" + name + "[" + std::to_string(k) + "]' is not finite");
+  return Vec3(v[0], v[1], v[2]);
 }
 
-/// The three rows of three numbers at `value`.
-std::array<Vec3, 3> jsonRows(const JsonValue* value, const std::string& name) {
-  if (value == nullptr) throw Error("calibration lift: field '" + name + "' is missing");
-  if (value->kind != JsonValue::Kind::Array || value->items.size() != 3)
-    throw Error("calibration lift: field '" + name + "' must be an array of 3 arrays of 3");
+/// The three rows of three finite numbers of the member `key`.
+std::array<Vec3, 3> finiteRows(const JsonValue& object, const char* key) {
+  const JsonValue& value = *jsonField(object, key, JsonValue::Kind::Array);
+  if (value.items.size() != 3) throw Error(std::string("field '") + key + "' must be an array of 3 arrays of 3");
   std::array<Vec3, 3> rows;
-  for (std::size_t r = 0; r < 3; ++r) {
-    const std::vector<double> row = jsonNumbers(&value->items[r], name + "[" + std::to_string(r) + "]", 3);
-    rows[r] = Vec3(row[0], row[1], row[2]);
-  }
+  for (std::size_t r = 0; r < 3; ++r) rows[r] = finiteVec3(value.items[r], std::string(key) + "[" + std::to_string(r) + "]");
   return rows;
+}
+
+/// Parses one lift; errors name the field, without the "calibration lift: " prefix.
+CalibrationLift parseLift(const JsonValue& root) {
+  if (root.kind != JsonValue::Kind::Object) throw Error("expected a JSON object");
+  for (const JsonField& f : root.fields)
+    if (f.first != "known_mass_kg" && f.first != "raw_mass_kg" && f.first != "forces_n" &&
+        f.first != "contact_angles_rad" && f.first != "hand_to_world")
+      throw Error("unknown field '" + f.first + "'");
+  CalibrationLift lift(finiteNumber(*jsonField(root, "known_mass_kg", JsonValue::Kind::Number), "known_mass_kg"),
+                       finiteNumber(*jsonField(root, "raw_mass_kg", JsonValue::Kind::Number), "raw_mass_kg"));
+  if (!(lift.known_mass > 0.0)) throw Error("field 'known_mass_kg' must be positive");
+  if (root.find("forces_n") || root.find("contact_angles_rad") || root.find("hand_to_world")) {
+    HoldForces h;
+    h.force = finiteRows(root, "forces_n");
+    const Vec3 angles = finiteVec3(*jsonField(root, "contact_angles_rad", JsonValue::Kind::Array), "contact_angles_rad");
+    for (int i = 0; i < kHandFingers; ++i) h.contact_angle[static_cast<std::size_t>(i)] = angles[i];
+    const std::array<Vec3, 3> rows = finiteRows(root, "hand_to_world");
+    for (int r = 0; r < 3; ++r) h.hand_to_world.row(r) = rows[static_cast<std::size_t>(r)].transpose();
+    if ((h.hand_to_world.transpose() * h.hand_to_world - Eigen::Matrix3d::Identity()).norm() > 1e-6)
+      throw Error("field 'hand_to_world' is not a rotation");
+    lift.forces = h;
+  }
+  return lift;
 }
 
 }  // namespace
@@ -210,27 +227,11 @@ CalibrationLift calibrationLiftFromJson(const std::string& line) {
   } catch (const Error& e) {
     throw Error(std::string("calibration lift: not JSON: ") + e.what());
   }
-  if (root.kind != JsonValue::Kind::Object) throw Error("calibration lift: expected a JSON object");
-  for (const JsonField& f : root.fields)
-    if (f.first != "known_mass_kg" && f.first != "raw_mass_kg" && f.first != "forces_n" &&
-        f.first != "contact_angles_rad" && f.first != "hand_to_world")
-      throw Error("calibration lift: unknown field '" + f.first + "'");
-  CalibrationLift lift(jsonNumber(root.find("known_mass_kg"), "known_mass_kg"),
-                       jsonNumber(root.find("raw_mass_kg"), "raw_mass_kg"));
-  if (!(lift.known_mass > 0.0)) throw Error("calibration lift: field 'known_mass_kg' must be positive");
-  const bool any = root.find("forces_n") || root.find("contact_angles_rad") || root.find("hand_to_world");
-  if (any) {
-    HoldForces h;
-    h.force = jsonRows(root.find("forces_n"), "forces_n");
-    const std::vector<double> angles = jsonNumbers(root.find("contact_angles_rad"), "contact_angles_rad", 3);
-    for (std::size_t i = 0; i < 3; ++i) h.contact_angle[i] = angles[i];
-    const std::array<Vec3, 3> rows = jsonRows(root.find("hand_to_world"), "hand_to_world");
-    for (int r = 0; r < 3; ++r) h.hand_to_world.row(r) = rows[static_cast<std::size_t>(r)].transpose();
-    if ((h.hand_to_world.transpose() * h.hand_to_world - Eigen::Matrix3d::Identity()).norm() > 1e-6)
-      throw Error("calibration lift: field 'hand_to_world' is not a rotation");
-    lift.forces = h;
+  try {
+    return parseLift(root);
+  } catch (const Error& e) {
+    throw Error(std::string("calibration lift: ") + e.what());
   }
-  return lift;
 }
 
 void saveCalibrationLifts(const std::string& path, const std::vector<CalibrationLift>& lifts) {

@@ -101,6 +101,27 @@ TEST(Json, MalformedDocumentsAreRefusedWithTheColumn) {
   EXPECT_EQ(refusal(std::string(64, '[') + std::string(64, ']')), "");
 }
 
+TEST(Json, TypedFieldsAndNumberArraysNameWhatIsWrong) {
+  const JsonValue o = parseJson(R"({"a":1.5,"s":"x","v":[1,2,3],"w":[1,"two"]})");
+  EXPECT_DOUBLE_EQ(jsonField(o, "a", JsonValue::Kind::Number)->number, 1.5);
+  EXPECT_EQ(jsonField(o, "missing", JsonValue::Kind::Number, false), nullptr);
+  const auto message = [](auto&& call) {
+    try {
+      call();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message([&] { jsonField(o, "missing", JsonValue::Kind::Number); }), "field 'missing' is missing");
+  EXPECT_EQ(message([&] { jsonField(o, "s", JsonValue::Kind::Number); }), "field 's' must be a number, not a string");
+  EXPECT_EQ(jsonNumbers(*o.find("v"), "v"), (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(jsonNumbers(*o.find("v"), "v", 3).size(), 3u);
+  EXPECT_EQ(message([&] { jsonNumbers(*o.find("v"), "v", 2); }), "field 'v' must be an array of 2");
+  EXPECT_EQ(message([&] { jsonNumbers(*o.find("a"), "a"); }), "field 'a' must be an array");
+  EXPECT_EQ(message([&] { jsonNumbers(*o.find("w"), "w"); }), "field 'w[1]' must be a number");
+}
+
 TEST(Json, KindNamesReadInMessages) {
   EXPECT_STREQ(jsonKindName(JsonValue::Kind::String), "a string");
   EXPECT_STREQ(jsonKindName(JsonValue::Kind::Array), "an array");

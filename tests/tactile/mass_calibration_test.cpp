@@ -276,7 +276,7 @@ TEST(CalibrationLifts, JsonLinesRoundTripAndBadInputNamesTheLineAndField) {
     return std::string("no error");
   };
   EXPECT_NE(message(R"({"known_mass_kg":0.2})").find("'raw_mass_kg' is missing"), std::string::npos);
-  EXPECT_NE(message(R"({"known_mass_kg":"0.2","raw_mass_kg":0.2})").find("'known_mass_kg' is a string"), std::string::npos);
+  EXPECT_NE(message(R"({"known_mass_kg":"0.2","raw_mass_kg":0.2})").find("'known_mass_kg' must be a number, not a string"), std::string::npos);
   EXPECT_NE(message(R"({"known_mass_kg":-1,"raw_mass_kg":0.2})").find("must be positive"), std::string::npos);
   EXPECT_NE(message(R"({"known_mass_kg":0.2,"raw_mass_kg":0.2,"mass":1})").find("unknown field 'mass'"), std::string::npos);
   EXPECT_NE(message(R"({"known_mass_kg":0.2,"raw_mass_kg":0.2,"forces_n":[[0,0,1],[0,0,1],[0,0,1]]})")

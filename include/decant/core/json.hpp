@@ -52,4 +52,11 @@ const char* jsonKindName(JsonValue::Kind kind);
 /// Parses one complete JSON document; throws decant::Error("column N: ...") when malformed.
 JsonValue parseJson(std::string_view text);
 
+/// The member `key` of `object` checked to be of `kind`: nullptr when it is absent and not
+/// required; throws Error("field 'KEY' is missing" or "field 'KEY' must be a number, not a string").
+const JsonValue* jsonField(const JsonValue& object, std::string_view key, JsonValue::Kind kind, bool required = true);
+/// The numbers of the array `value`, called `name` in messages: throws Error("field 'NAME' must be
+/// an array of N" when `size` (N >= 0) does not match, "field 'NAME[i]' must be a number").
+std::vector<double> jsonNumbers(const JsonValue& value, const std::string& name, long size = -1);
+
 }  // namespace decant
