@@ -97,8 +97,7 @@ double verifiedTilt(PlannerContext& context, const Situation& held, const PourPl
   check.tilt_step = procedure().tilt_check_step;
   check.path = procedure().path;
   RandomStream seeds(1);
-  const double turned_over =
-      turnOverTilt(pour.source_pose.linear(), (pour.source_pose * tippingFrame(pour.source_edge)).linear().col(0));
+  const double turned_over = turnOverTilt(pour);
   return reachableTilt(context, held, pour, pour.pour_joints, turned_over, check, seeds);
 }
 
@@ -114,8 +113,7 @@ struct Demand {
 /// would have flowed out (the onset controller's prediction, angle of repose included) plus
 /// tilt_margin; the largest over the demands, at most turned over [rad].
 double neededTilt(const ContainerModel& source, const PourPlan& pour, const std::vector<Demand>& demands) {
-  const double turned_over =
-      turnOverTilt(pour.source_pose.linear(), (pour.source_pose * tippingFrame(pour.source_edge)).linear().col(0));
+  const double turned_over = turnOverTilt(pour);
   double needed = 0.0;
   for (const Demand& d : demands) {
     if (d.material.kind != MaterialKind::Liquid &&

@@ -1,12 +1,12 @@
 #include "decant/planners/ompl_planner.hpp"
 
 #include "decant/core/error.hpp"
-#include "decant/planners/parameter_table.hpp"
 #include "decant/core/random.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 #include "decant/kinematics/kinematic_data.hpp"
 #include "decant/kinematics/trajectory_sampling.hpp"
+#include "decant/planners/parameter_table.hpp"
 #include "planner_support.hpp"
 
 #include <ompl/base/MotionValidator.h>

@@ -8,11 +8,11 @@
 #include "planner_support.hpp"
 
 #include "decant/core/error.hpp"
-#include "decant/planners/parameter_table.hpp"
 #include "decant/core/random.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 #include "decant/learners/cmaes.hpp"
+#include "decant/planners/parameter_table.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -94,7 +94,6 @@ Polygon checkedPolygon(const Polygon& input, const char* argument) {
   return polygon;
 }
 
-
 /// Distance from p to segment ab.
 double segmentDistance(const Point& p, const Point& a, const Point& b) {
   const Point ab = b - a;

@@ -21,6 +21,11 @@ double turnOverTilt(const Eigen::Matrix3d& rotation, const Vec3& axis) {
 
 Pose tippingFrame(const Pose& source_edge) { return source_edge * Eigen::AngleAxisd(kPi, Vec3::UnitZ()); }
 
+double turnOverTilt(const PourPlan& plan) {
+  const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
+  return turnOverTilt(plan.source_pose.linear(), edge.linear().col(0));
+}
+
 double reachableTilt(PlannerContext& context, const Situation& held, const PourPlan& plan, const Eigen::VectorXd& q0,
                      double limit, const TippingCheckParameters& parameters, RandomStream& seeds) {
   require(held.source_in_tool.has_value(), "held.source_in_tool", "must be set: the tipping check needs a held source");

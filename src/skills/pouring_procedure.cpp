@@ -414,8 +414,7 @@ struct PouringProcedure::Impl {
   /// The tilt flow control may need: where fill minus target would have flowed out, plus the
   /// margin, or turned over for a material that may jam; at most turned over [rad].
   double neededTilt(const PourPlan& plan) const {
-    const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
-    const double turned_over = turnOverTilt(plan.source_pose.linear(), edge.linear().col(0));
+    const double turned_over = turnOverTilt(plan);
     const MaterialModel& material = request.material;
     if (mayJam()) return turned_over;
     const InnerVolume volume(situation.source);
@@ -493,10 +492,8 @@ struct PouringProcedure::Impl {
       }
       // Checked up to turned over, so that flow control may tilt past the need when it must.
       const double needed = neededTilt(plan);
-      const Pose edge = plan.source_pose * tippingFrame(plan.source_edge);
-      const double reached = bestArmForTipping(context, pour_situation, plan, needed,
-                                               turnOverTilt(plan.source_pose.linear(), edge.linear().col(0)),
-                                               tippingCheck(), seeds);
+      const double reached =
+          bestArmForTipping(context, pour_situation, plan, needed, turnOverTilt(plan), tippingCheck(), seeds);
       if (best_tilt < 0.0 || std::min(reached, needed) > std::min(best_tilt, needed) + 1e-9)
         best = plan, best_tilt = reached, best_parameters = k;
       if (reached + parameters.tilt_check_step > needed) done = true;

@@ -26,6 +26,8 @@ Pose tippingFrame(const Pose& source_edge);
 /// down (its z axis as low as the rotation can bring it; seed 001 §5.2.1's theta_max) [rad], in
 /// [0, pi]; pi when the axis is vertical.
 double turnOverTilt(const Eigen::Matrix3d& rotation, const Vec3& axis);
+/// turnOverTilt of `plan`'s source at its pouring pose about the plan's tipping axis [rad].
+double turnOverTilt(const PourPlan& plan);
 
 /// Constants of the tipping check (all ours; the procedure's PouringParameters supply them).
 struct TippingCheckParameters {
