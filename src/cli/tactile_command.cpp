@@ -22,15 +22,6 @@ constexpr const char* kTactileHelp =
     "    seed: seed 000 eq. (2.2) alone (the default); fingertip: the per-finger correction from holds at\n"
     "    several tilts, then eq. (2.2) (docs/tactile.md).\n";
 
-/// The calibrated mass [kg] the fit gives for a recorded lift.
-double calibrated(const MassCalibration& c, const CalibrationLift& lift) {
-  const double raw = lift.forces && !c.fingertip.isIdentity()
-                         ? correctedRawMass(c.fingertip, lift.forces->force, lift.forces->contact_angle,
-                                            lift.forces->hand_to_world)
-                         : lift.raw_mass;
-  return c.apply(raw);
-}
-
 int calibrate(const std::string& lifts_path, const std::string& out_path, const std::string& method, bool json) {
   if (lifts_path.empty()) throw InvalidArgument("--lifts", "is required (JSON lines of calibration holds)");
   if (out_path.empty()) throw InvalidArgument("--out", "is required (the calibration YAML file to write)");
@@ -45,7 +36,9 @@ int calibrate(const std::string& lifts_path, const std::string& out_path, const 
   c.save(out_path);
   double worst = 0.0, squares = 0.0;
   for (const CalibrationLift& lift : lifts) {
-    const double error = calibrated(c, lift) - lift.known_mass;
+    // A seed fit has the identity correction; a lift without forces keeps its recorded raw mass.
+    const double raw = c.fingertip.isIdentity() ? lift.raw_mass : correctedRawMass(c.fingertip, lift);
+    const double error = c.apply(raw) - lift.known_mass;
     worst = std::max(worst, std::abs(error));
     squares += error * error;
   }

@@ -268,6 +268,11 @@ double correctedRawMass(const FingertipCorrection& correction, const std::array<
   return std::abs(sum) / kGravity;  // seed 000 eq. (2.1)
 }
 
+double correctedRawMass(const FingertipCorrection& correction, const CalibrationLift& lift) {
+  if (!lift.forces) return lift.raw_mass;
+  return correctedRawMass(correction, lift.forces->force, lift.forces->contact_angle, lift.forces->hand_to_world);
+}
+
 namespace {
 
 /// Seed 000 eq. (2.2): ordinary least squares of known on raw mass.
@@ -359,8 +364,7 @@ MassCalibration fitMassCalibration(const std::vector<CalibrationLift>& lifts, co
   }
   const FingertipCorrection correction = fitCorrection(lifts, parameters);
   std::vector<CalibrationLift> corrected = lifts;
-  for (auto& lift : corrected)
-    lift.raw_mass = correctedRawMass(correction, lift.forces->force, lift.forces->contact_angle, lift.forces->hand_to_world);
+  for (auto& lift : corrected) lift.raw_mass = correctedRawMass(correction, lift);
   MassCalibration c = fitLine(corrected);
   c.fingertip = correction;
   return c;

@@ -124,6 +124,8 @@ std::vector<CalibrationLift> loadCalibrationLifts(const std::string& path);
 /// Seed 000 eq. (2.1) with the correction: |e_z . sum_i R F_i(phi_i) C_i f_i| / g [kg] of tared forces.
 double correctedRawMass(const FingertipCorrection& correction, const std::array<Vec3, kHandFingers>& tared,
                         const std::array<double, kHandFingers>& contact_angle, const Eigen::Matrix3d& hand_to_world);
+/// A lift's raw mass under the correction: from its recorded forces, else its raw_mass [kg].
+double correctedRawMass(const FingertipCorrection& correction, const CalibrationLift& lift);
 
 struct MassEstimate;
 
