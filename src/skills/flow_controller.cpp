@@ -194,13 +194,17 @@ struct FlowController::Impl {
       machine->state(name).when([c] { return c->commonStop(); }, "stop").sub(makeFlowSkill(name, ctx, SkillMode::Nested), "select");
     }
 
-    // Stop: the last run is credited, then back to theta = 0 (a running stroke finishes).
+    // Stop: the last run is credited, then back to theta = 0 (a running stroke finishes). When the
+    // stream settles on the way back after a stop on the target and the reading falls short of it
+    // (the prediction of what was still to arrive was too high), flow control resumes. theta = 0
+    // ends it undecided: the source may still pour there (the pouring location's initial tilt).
     machine->state("stop")
         .entry([this] {
           ctx->stopShaking();
           credit();
           machine->setOutcome(ctx->targetWasReached() ? "target" : "t_max");
         })
+        .when([c] { return c->checkStop() == StopCheck::Short && !c->timeUp(); }, "select")
         .when([c, tol] { return c->theta() <= tol && !c->vibrating(); }, kEndState,
               [this] {
                 ctx->end();

@@ -34,6 +34,9 @@ void requireParameters(const FlowSkillParameters& p) {
   requireNonNegative(p.min_phi_bout, "parameters.min_phi_bout");
   requirePositive(p.angle_tolerance, "parameters.angle_tolerance");
   require(p.max_back_refusals >= 0, "parameters.max_back_refusals", "must not be negative");
+  requireNonNegative(p.settle_time, "parameters.settle_time");
+  require(std::isfinite(p.resume_shortfall) && p.resume_shortfall >= 0.0 && p.resume_shortfall < 1.0,
+          "parameters.resume_shortfall", "must lie in [0, 1)");
 }
 
 void requireSetup(const FlowSkillSetup& s) {
@@ -374,11 +377,33 @@ double FlowSkillContext::leadTime() const {
 }
 
 bool FlowSkillContext::targetReached() {
-  double expected = monitor_.amount();
-  if (setup_.onset) expected += std::max(0.0, monitor_.observedFlow()) * leadTime();
-  const bool reached = expected >= setup_.goal.target_amount;
-  if (reached) target_was_reached_ = true;
+  const double amount = monitor_.amount();
+  const double lead = leadTime();
+  const double arriving = setup_.onset ? lead_scale_ * std::max(0.0, monitor_.observedFlow()) * lead : 0.0;
+  const bool reached = amount + arriving >= setup_.goal.target_amount;
+  if (reached) {
+    target_was_reached_ = true;
+    stop_time_ = robot_.time();
+    stop_amount_ = amount;
+    stop_arriving_ = arriving;
+    stop_lead_ = lead;
+    stop_settled_ = false;
+  }
   return reached;
+}
+
+StopCheck FlowSkillContext::checkStop() {
+  if (!target_was_reached_ || stop_settled_) return StopCheck::Settled;
+  const double settle = parameters_.settle_time;
+  if (robot_.time() - stop_time_ < stop_lead_ + settle - 1e-9 || !monitor_.noflowin(settle, stop_time_))
+    return StopCheck::Settling;
+  // Decided once per stop: the readings are noisy, and a check repeated over them would find a low one.
+  stop_settled_ = true;
+  const double amount = monitor_.amount();
+  if (amount >= setup_.goal.target_amount - parameters_.resume_shortfall * setup_.capacity_mass) return StopCheck::Settled;
+  if (stop_arriving_ > 0.0) lead_scale_ *= std::clamp((amount - stop_amount_) / stop_arriving_, 0.0, 1.0);
+  target_was_reached_ = false;
+  return StopCheck::Short;
 }
 
 bool FlowSkillContext::timeUp() const {

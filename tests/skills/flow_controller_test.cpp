@@ -55,6 +55,8 @@ TEST(FlowController, PoursTheTargetWithTippingAndEndsBackAtZero) {
   EXPECT_GE(r.selections, 1);
   EXPECT_EQ(r.skills_used.front(), "tipping");  // initial means 1.0 / 0.5 / 0.5 (REFERENCE §2)
   EXPECT_TRUE(inOrder(statesOf(trace, "flow_ctrl"), {"start", "select", "tipping", "stop"})) << trace.toJson();
+  EXPECT_EQ(trace.visits("flow_ctrl/stop").size(), 1u) << "the stop on the target was not premature";
+  EXPECT_EQ(controller.context().leadScale(), 1.0);
   EXPECT_FALSE(trace.visits("flow_ctrl/headctrl/control").empty());  // the parallel thread ran
   ASSERT_TRUE(r.predicted_onset.has_value());
   EXPECT_GT(r.max_theta, *r.predicted_onset - 0.05);
@@ -340,6 +342,31 @@ TEST(FlowController, TheOnsetControllerAtLeastHalvesTheOvershootAtASmallTarget) 
   }
   EXPECT_GT(overshoot[0], 0.0015) << "plain tipping was expected to overshoot by the material in flight";
   EXPECT_LE(overshoot[1], 0.5 * overshoot[0]) << "plain " << overshoot[0] << " kg, onset " << overshoot[1] << " kg";
+}
+
+TEST(FlowController, AStopPredictedTooEarlyResumesUntilTheTargetIsIn) {
+  // Coffee powder turned over flows only while shaken: the stream stops with the strokes, far
+  // short of what the onset controller predicted from the turn back. The settled reading is short,
+  // so flow control resumes (stop -> select) with the prediction scaled down, and ends with the
+  // target in the receiver rather than reporting it reached at about half of it.
+  const PourScene& s = scene("jar_coffee");
+  ASSERT_TRUE(s.ok);
+  const double fill = 0.07, target = 0.045;
+  const double tolerance = FlowControlParameters{}.resume_shortfall * capacityMass(s, "coffee_powder");
+  for (std::uint64_t seed : {71, 72}) {
+    auto robot = makeRobot(s, "coffee_powder", fill, seed);
+    FlowControlRequest request = flowRequest(s, "coffee_powder", fill, target, 40.0);
+    request.skills = {"shaking_a"};
+    FlowController controller(*robot, request);
+    Trace trace;
+    const FlowControlResult r = controller.run(trace);
+    ASSERT_EQ(r.status, MachineStatus::Ended) << r.failure;
+    EXPECT_TRUE(r.target_reached);
+    EXPECT_GE(robot->truth().in_receiver, target - tolerance - 0.002) << "seed " << seed;
+    EXPECT_LT(controller.context().leadScale(), 0.5) << "seed " << seed;
+    EXPECT_TRUE(inOrder(statesOf(trace, "flow_ctrl"), {"select", "shaking_a", "stop", "select", "shaking_a", "stop"}))
+        << trace.toJson();
+  }
 }
 
 TEST(FlowController, MisuseNamesTheArgument) {

@@ -13,6 +13,16 @@
 // Common condition, checked in "select" and in every skill state before the skill ticks, goes to
 // "stop" (theta back to 0, then [END]).
 //
+// Premature stops (ours): with the onset controller the Common condition stops on the reading plus
+// the flow predicted still to arrive. While "stop" turns back, the stream settles (settle_time
+// past the predicted arrival without flow, FlowSkillContext::checkStop()); when the settled reading
+// is then more than resume_shortfall of the capacity below the target and t_max has not passed, the
+// prediction was too high: flow control goes back to "select" from the tilt it has reached, with
+// later predictions scaled by what actually arrived. Reaching theta = 0 first ends flow control as
+// before. A material that flows only while shaken (a cohesive powder
+// turned over) stops with the strokes, so its arrival falls far short of a prediction made from
+// the turn back.
+//
 // Scores (REFERENCE §2, seed 001 §6.3): a skill's score is 100 * (amount poured during its run as
 // a fraction of the receiver's capacity mass) / (its run's duration); the last skill's run is also
 // credited when the Common stop ends flow control, so a skill that poured to the target is learnt.
@@ -88,7 +98,7 @@ struct FlowControlRequest {
 /// How flow control ended.
 struct FlowControlResult {
   MachineStatus status = MachineStatus::Running; ///< Ended (target reached), TimedOut (t_max first), Failed.
-  bool target_reached = false;         ///< The Common stop fired on the target.
+  bool target_reached = false;         ///< The Common stop fired on the target and the settled reading held it (within resume_shortfall).
   double poured = 0.0;                 ///< Amount reading at the end minus at the start [kg].
   double duration = 0.0;               ///< Robot time from start to end, back-rotation included [s].
   std::string failure;                 ///< Why it failed ("" unless Failed).

@@ -82,6 +82,8 @@ struct FlowSkillParameters {
   double min_phi_bout = 0.5;                 ///< Ours: a shaking-B bout shorter than this reports no score (reportFailure) [s].
   double angle_tolerance = 1e-3;             ///< Ours: theta within this of 0 or the limit counts as there [rad].
   int max_back_refusals = 50;                ///< Ours: refused back-rotation steps in a row (1 s) that fail flow control.
+  double settle_time = 0.3;                  ///< Ours: after a stop on the target, the stream has settled once no flow was seen this long, and the predicted arrival is this long past [s].
+  double resume_shortfall = 0.01;            ///< Ours: a settled reading more than this share of the receiver's capacity mass below the target makes a stop on the target premature (checkStop()) [-].
   FlowMonitorParameters monitor;             ///< Flow detection.
 };
 
@@ -127,6 +129,13 @@ struct PhiReport {
 
 /// Which skill is shaking the edge (none, shaking A, shaking B, tapping).
 enum class ShakeKind { None, ShakingA, ShakingB, Tapping };
+
+/// Where flow control stands after a Common stop (FlowSkillContext::checkStop()).
+enum class StopCheck {
+  Settling,  ///< Stopped on the target; material may still arrive.
+  Settled,   ///< Nothing more to wait for: the settled reading holds the target, or the stop was on t_max.
+  Short,     ///< Stopped on the target, and the settled reading fell short of it: the stop was premature.
+};
 
 class FlowClock;
 
@@ -235,16 +244,28 @@ public:
 
   // ---- Common stop condition (seed 001 Fig. 7) ----------------------------------------------------
   /// True once the receiver holds a_trg (the reading; with the onset controller, the reading plus
-  /// the flow still to arrive, flow * leadTime()).
+  /// the flow still to arrive, leadScale() * flow * leadTime()).
   bool targetReached();
   /// True once t_max passed since begin().
   bool timeUp() const;
   /// Common: targetReached() or timeUp().
   bool commonStop();
-  /// True when targetReached() fired at least once (the reason of the last Common stop).
+  /// True when targetReached() fired (the reason of the last Common stop) and no later
+  /// checkStop() found the settled reading short of the target.
   bool targetWasReached() const noexcept { return target_was_reached_; }
   /// Seconds of flow still to arrive after a stop now (onset controller; 0 without).
   double leadTime() const;
+  /// After a Common stop: Settling while the stop was on the target and either the lead time
+  /// predicted at the decision plus settle_time has not passed or flow was seen within the last
+  /// settle_time. Then, decided once per stop on one reading, Short when it is more than
+  /// resume_shortfall * capacity_mass below the target: the target no longer counts as reached,
+  /// and leadScale() is multiplied by what arrived after the decision over what was predicted to
+  /// (at most 1). Otherwise, and ever after until the next stop, Settled.
+  /// (A prediction made while shaking a material that flows only when shaken is the usual case:
+  /// the stream stops with the strokes, not with the turn back.)
+  StopCheck checkStop();
+  /// The factor on the predicted flow still to arrive: 1, lowered by premature stops.
+  double leadScale() const noexcept { return lead_scale_; }
 
   /// Bookkeeping after time passed (monitor reading, max theta, limit timer); FlowClock calls it.
   void observe();
@@ -269,6 +290,10 @@ private:
   bool at_limit_ = false;
   double at_limit_since_ = std::numeric_limits<double>::infinity();
   bool target_was_reached_ = false;
+  double lead_scale_ = 1.0;
+  double stop_time_ = 0.0, stop_amount_ = 0.0;  ///< When targetReached() last fired, and the reading then.
+  double stop_arriving_ = 0.0, stop_lead_ = 0.0; ///< What it predicted still to arrive [kg], and within [s].
+  bool stop_settled_ = false;                    ///< checkStop() has decided on the last stop.
   double last_onset_refresh_ = -std::numeric_limits<double>::infinity();
 
   double tilt_velocity_ = 0.0;
