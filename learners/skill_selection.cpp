@@ -33,26 +33,6 @@ void appendArray(std::string& out, const std::vector<T>& values, Append append) 
 void appendString(std::string& out, const std::string& text) { appendJsonString(out, text); }
 void appendNumber(std::string& out, double value) { appendJsonNumber(out, value); }
 
-const JsonValue& member(const JsonValue& object, const char* key, JsonValue::Kind kind) {
-  for (const auto& [name, value] : object.fields) {
-    if (name != key) continue;
-    if (value.kind != kind) fail(std::string("\"") + key + "\" must be " + jsonKindName(kind) + ", not " + jsonKindName(value.kind));
-    return value;
-  }
-  fail(std::string("missing \"") + key + "\"");
-}
-
-double numberMember(const JsonValue& object, const char* key) { return member(object, key, JsonValue::Kind::Number).number; }
-
-std::vector<double> numberArray(const JsonValue& object, const char* key) {
-  std::vector<double> out;
-  for (const JsonValue& item : member(object, key, JsonValue::Kind::Array).items) {
-    if (item.kind != JsonValue::Kind::Number) fail(std::string("\"") + key + "\" must hold numbers, not " + jsonKindName(item.kind));
-    out.push_back(item.number);
-  }
-  return out;
-}
-
 }  // namespace
 
 // ---- SkillSelector ----------------------------------------------------------------------------
@@ -171,35 +151,36 @@ std::string SkillSelector::toJson() const {
 }
 
 SkillSelector SkillSelector::fromJson(const std::string& json) {
-  JsonValue root;
-  try {
-    root = parseJson(json);
-  } catch (const Error& e) {
-    fail(e.what());
-  }
-  if (root.kind != JsonValue::Kind::Object) fail(std::string("the state must be an object, not ") + jsonKindName(root.kind));
-  const double version = numberMember(root, "version");
-  if (version != kJsonVersion) fail("unsupported \"version\" " + std::to_string(version));
-
   SkillSelector s;
-  for (const JsonValue& item : member(root, "names", JsonValue::Kind::Array).items) {
-    if (item.kind != JsonValue::Kind::String) fail(std::string("\"names\" must hold strings, not ") + jsonKindName(item.kind));
-    s.names_.push_back(item.text);
-  }
-  s.means_ = numberArray(root, "means");
-  s.second_moments_ = numberArray(root, "second_moments");
-  for (const double c : numberArray(root, "update_counts")) {
-    if (c != std::floor(c) || c < 0.0 || c > 9007199254740992.0) fail("\"update_counts\" must hold non-negative integers");
-    s.counts_.push_back(static_cast<long>(c));
-  }
-  s.options_.initial_std = numberMember(root, "initial_std");
-  s.options_.alpha = numberMember(root, "alpha");
-  s.options_.ucb_weight = numberMember(root, "ucb_weight");
-  s.options_.temperature = numberMember(root, "temperature");
   try {
+    const JsonValue root = parseJson(json);
+    if (root.kind != JsonValue::Kind::Object) fail(std::string("the state must be an object, not ") + jsonKindName(root.kind));
+    const auto number = [&root](const char* key) { return jsonField(root, key, JsonValue::Kind::Number)->number; };
+    const auto numbers = [&root](const char* key) { return jsonNumbers(*jsonField(root, key, JsonValue::Kind::Array), key); };
+    const double version = number("version");
+    if (version != kJsonVersion) fail("unsupported \"version\" " + std::to_string(version));
+    const JsonValue& names = *jsonField(root, "names", JsonValue::Kind::Array);
+    for (std::size_t i = 0; i < names.items.size(); ++i) {
+      if (names.items[i].kind != JsonValue::Kind::String) throw Error("field 'names[" + std::to_string(i) + "]' must be a string");
+      s.names_.push_back(names.items[i].text);
+    }
+    s.means_ = numbers("means");
+    s.second_moments_ = numbers("second_moments");
+    for (const double c : numbers("update_counts")) {
+      if (c != std::floor(c) || c < 0.0 || c > 9007199254740992.0) throw Error("field 'update_counts' must hold non-negative integers");
+      s.counts_.push_back(static_cast<long>(c));
+    }
+    s.options_.initial_std = number("initial_std");
+    s.options_.alpha = number("alpha");
+    s.options_.ucb_weight = number("ucb_weight");
+    s.options_.temperature = number("temperature");
     s.validate();
   } catch (const InvalidArgument& e) {
     fail(e.what());
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.rfind("skill selection JSON: ", 0) == 0) throw;
+    fail(what);
   }
   return s;
 }

@@ -193,10 +193,10 @@ TEST(SkillSelection, MalformedJsonIsRefusedByName) {
   EXPECT_NE(errorOf(good + "x").find("after the value"), std::string::npos);
   EXPECT_NE(errorOf(good.substr(0, good.size() - 1)).find("expected '}'"), std::string::npos);
   EXPECT_NE(errorOf(replaced("\"means\":[1,", "\"means\":[1,,")).find("expected a value"), std::string::npos);
-  EXPECT_NE(errorOf(replaced("\"means\"", "\"mean\"")).find("missing \"means\""), std::string::npos);
+  EXPECT_NE(errorOf(replaced("\"means\"", "\"mean\"")).find("field 'means' is missing"), std::string::npos);
   EXPECT_NE(errorOf(replaced("\"means\":[1,0.5,0.5]", "\"means\":[1,0.5]")).find("means"), std::string::npos);
-  EXPECT_NE(errorOf(replaced("\"means\":[1,", "\"means\":[\"1\",")).find("\"means\" must hold numbers"), std::string::npos);
-  EXPECT_NE(errorOf(replaced("\"alpha\":0.4", "\"alpha\":\"0.4\"")).find("\"alpha\" must be a number"), std::string::npos);
+  EXPECT_NE(errorOf(replaced("\"means\":[1,", "\"means\":[\"1\",")).find("field 'means[0]' must be a number"), std::string::npos);
+  EXPECT_NE(errorOf(replaced("\"alpha\":0.4", "\"alpha\":\"0.4\"")).find("field 'alpha' must be a number"), std::string::npos);
   EXPECT_NE(errorOf(replaced("\"temperature\":0.1", "\"temperature\":0")).find("temperature"), std::string::npos);
   EXPECT_NE(errorOf(replaced("\"alpha\":0.4", "\"alpha\":1.5")).find("alpha"), std::string::npos);
   EXPECT_NE(errorOf(replaced("\"update_counts\":[0,", "\"update_counts\":[0.5,")).find("update_counts"), std::string::npos);
