@@ -108,22 +108,13 @@ struct Demand {
   double target = 0.0;
 };
 
-/// The tilt flow control may need at `pour` (as the pouring procedure's neededTilt): turned over
-/// for a material that may jam (opening below jam_ratio grains), else where fill minus target
-/// would have flowed out (the onset controller's prediction, angle of repose included) plus
-/// tilt_margin; the largest over the demands, at most turned over [rad].
+/// The tilt flow control may need at `pour`: the pouring procedure's (neededPourTilt), the largest
+/// over the demands [rad].
 double neededTilt(const ContainerModel& source, const PourPlan& pour, const std::vector<Demand>& demands) {
-  const double turned_over = turnOverTilt(pour);
   double needed = 0.0;
-  for (const Demand& d : demands) {
-    if (d.material.kind != MaterialKind::Liquid &&
-        d.material.grain_diameter * procedure().jam_ratio > source.inner.mouth_opening)
-      return turned_over;
-    OnsetController onset(source, d.material, pour.source_edge);
-    onset.start(pour.source_pose.linear(), d.fill);
-    needed = std::max(needed, onset.onsetFor(std::max(0.0, d.fill - d.target)) + procedure().tilt_margin);
-  }
-  return std::min(needed, turned_over);
+  for (const Demand& d : demands)
+    needed = std::max(needed, neededPourTilt(source, d.material, pour, d.fill, d.target, procedure()));
+  return needed;
 }
 
 /// Plans the grasp and the pouring location that put the source over the receiver, from the

@@ -92,8 +92,7 @@ std::vector<MaterialModel> freeFlowing(const ModelLibrary& library, const Contai
   for (const std::string& name : library.materialNames()) {
     const MaterialModel m = library.material(name);
     const bool free_liquid = m.kind == MaterialKind::Liquid && m.viscosity <= kFreeViscosity;
-    const bool free_solid = m.kind != MaterialKind::Liquid && m.cohesion == 0 &&
-                            m.grain_diameter * kFreeRatio <= source.inner.mouth_opening;
+    const bool free_solid = m.kind != MaterialKind::Liquid && m.cohesion == 0 && !mayJam(source, m, kFreeRatio);
     if (free_liquid || free_solid) out.push_back(m);
   }
   return out;

@@ -404,27 +404,13 @@ struct PouringProcedure::Impl {
     retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
   }
 
-  /// True when the material may jam in the source's opening (grains wider than 1/jam_ratio of it).
-  bool mayJam() const {
-    const MaterialModel& material = request.material;
-    return material.kind != MaterialKind::Liquid &&
-           material.grain_diameter * parameters.jam_ratio > situation.source.inner.mouth_opening;
-  }
+  /// True when the material may jam in the source's opening.
+  bool mayJam() const { return decant::mayJam(situation.source, request.material, parameters.jam_ratio); }
 
-  /// The tilt flow control may need: where fill minus target would have flowed out, plus the
-  /// margin, or turned over for a material that may jam; at most turned over [rad].
+  /// The tilt flow control may need from `plan` (neededPourTilt), for the known fill or a full source.
   double neededTilt(const PourPlan& plan) const {
-    const double turned_over = turnOverTilt(plan);
-    const MaterialModel& material = request.material;
-    if (mayJam()) return turned_over;
-    const InnerVolume volume(situation.source);
-    const double fill = request.known_fill.value_or(volume.capacity() * material.bulk_density);
-    const double left = std::max(0.0, fill - request.target_amount) / material.bulk_density;
-    const Vec3 axis = tippingFrame(plan.source_edge).linear().col(0);
-    const double out = volume.onsetTilt(left, plan.source_pose.linear(), axis);
-    // Grains stand at up to their angle of repose, about atan(friction), before they flow.
-    const double repose = material.kind == MaterialKind::Liquid ? 0.0 : std::atan(material.friction);
-    return std::min(turned_over, out + repose + parameters.tilt_margin);
+    const double fill = request.known_fill.value_or(InnerVolume(situation.source).capacity() * request.material.bulk_density);
+    return neededPourTilt(situation.source, request.material, plan, fill, request.target_amount, parameters);
   }
 
   /// The procedure's constants of the tipping check (planners/tipping_check.hpp).
@@ -722,6 +708,21 @@ PouringProcedure::PouringProcedure(RobotInterface& robot, PlannerContext& contex
 }
 
 PouringProcedure::~PouringProcedure() = default;
+
+bool mayJam(const ContainerModel& source, const MaterialModel& material, double jam_ratio) {
+  return material.kind != MaterialKind::Liquid && material.grain_diameter * jam_ratio > source.inner.mouth_opening;
+}
+
+double neededPourTilt(const ContainerModel& source, const MaterialModel& material, const PourPlan& plan, double fill,
+                      double target, const PouringParameters& parameters) {
+  requireNonNegative(fill, "fill");
+  requireNonNegative(target, "target");
+  const double turned_over = turnOverTilt(plan);
+  if (mayJam(source, material, parameters.jam_ratio)) return turned_over;
+  OnsetController onset(source, material, plan.source_edge, parameters.flow.onset);
+  onset.start(plan.source_pose.linear(), fill);
+  return std::min(turned_over, onset.onsetFor(std::max(0.0, fill - target)) + parameters.tilt_margin);
+}
 
 PouringResult PouringProcedure::run() {
   Impl& s = *impl_;

@@ -8,6 +8,9 @@
 #include "decant/skills/pouring_procedure.hpp"
 
 #include "../planners/planner_test_util.hpp"
+#include "decant/planners/tipping_check.hpp"
+#include "decant/skills/onset_controller.hpp"
+#include "flow_test_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -245,6 +248,29 @@ TEST(PouringProcedure, AForceGripHoldsTheSourceWithThatForceThroughThePour) {
   } catch (const InvalidArgument& error) {
     EXPECT_EQ(error.argument(), "parameters.grip_force");
   }
+}
+
+TEST(PouringProcedure, TheNeededTiltIsTurnedOverForAJamElseTheOnsetLeftPlusTheMargin) {
+  const PouringParameters p;
+  const testing::PourScene& cup = testing::pourScene("cup_wide");
+  const testing::PourScene& bottle = testing::pourScene("bottle_jam_b3", 0.14);
+  ASSERT_TRUE(cup.ok && bottle.ok) << cup.message << bottle.message;
+  const MaterialModel rice = cup.library.material("rice"), peas = cup.library.material("peas"),
+                      water = cup.library.material("water");
+  EXPECT_TRUE(mayJam(bottle.at_pour.source, peas, p.jam_ratio));
+  EXPECT_FALSE(mayJam(bottle.at_pour.source, water, p.jam_ratio));
+  EXPECT_FALSE(mayJam(cup.at_pour.source, rice, p.jam_ratio));
+  EXPECT_DOUBLE_EQ(neededPourTilt(bottle.at_pour.source, peas, bottle.pour, 0.15, 0.05, p), turnOverTilt(bottle.pour));
+  // Rice from the wide cup: where 0.15 - 0.06 kg still held starts to flow, plus the margin.
+  OnsetController onset(cup.at_pour.source, rice, cup.pour.source_edge, p.flow.onset);
+  onset.start(cup.pour.source_pose.linear(), 0.15);
+  const double needed = neededPourTilt(cup.at_pour.source, rice, cup.pour, 0.15, 0.06, p);
+  EXPECT_DOUBLE_EQ(needed, onset.onsetFor(0.09) + p.tilt_margin);
+  EXPECT_LT(needed, turnOverTilt(cup.pour));
+  // Pouring more needs more tilt; pouring everything may need it turned over.
+  EXPECT_GT(neededPourTilt(cup.at_pour.source, rice, cup.pour, 0.15, 0.12, p), needed);
+  EXPECT_DOUBLE_EQ(neededPourTilt(cup.at_pour.source, rice, cup.pour, 0.15, 0.15, p), turnOverTilt(cup.pour));
+  EXPECT_THROW(neededPourTilt(cup.at_pour.source, rice, cup.pour, -0.1, 0.06, p), InvalidArgument);
 }
 
 TEST(PouringProcedure, MisuseNamesTheField) {

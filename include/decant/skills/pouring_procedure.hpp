@@ -60,9 +60,9 @@ struct PouringParameters {
   std::optional<double> grip_force;
   /// Ours: beyond the seed's pouring-location check, the tipping about the edge is checked in the
   /// planning world (IK and collisions in tilt_check_step steps, up to turned over). Flow control
-  /// may need the tilt where fill minus target would flow out (plus a granular material's angle of
-  /// repose, atan(friction)) plus tilt_margin, or turned over when
-  /// the material may jam (opening below jam_ratio grains); when the arm or the scene stops the
+  /// may need the tilt where fill minus target would flow out (the onset controller's prediction,
+  /// a granular material's angle of repose included) plus tilt_margin, or turned over when the
+  /// material may jam (opening below jam_ratio grains; neededPourTilt); when the arm or the scene stops the
   /// tipping before that, the pouring location is planned again raise_step higher, up to
   /// max_raise, and the plan that serves the need best is kept (bottles are poured turned over,
   /// seed 001 §8.1.2). Flow control never tilts beyond the checked tilt.
@@ -91,6 +91,18 @@ struct PouringParameters {
   /// far from its first waypoint (any joint) [rad]; farther off, the motion is planned afresh.
   double max_rebase_offset = 0.05;
 };
+
+/// True when `material` may jam in `source`'s opening: grains (not a liquid) with the opening
+/// narrower than `jam_ratio` grain diameters (REFERENCE §5).
+bool mayJam(const ContainerModel& source, const MaterialModel& material, double jam_ratio);
+
+/// The tilt flow control may need from `plan`'s pouring location, which the procedure checks
+/// before it pours (PouringParameters::tilt_margin): turned over (turnOverTilt) when the material
+/// may jam, else the onset controller's prediction (parameters.flow.onset, the angle of repose
+/// included) for the `fill` [kg] less `target` [kg] still held, plus tilt_margin; at most turned
+/// over [rad].
+double neededPourTilt(const ContainerModel& source, const MaterialModel& material, const PourPlan& plan, double fill,
+                      double target, const PouringParameters& parameters);
 
 /// One pouring task.
 struct PouringRequest {
