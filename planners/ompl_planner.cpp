@@ -224,12 +224,6 @@ private:
   ob::RealVectorBounds bounds_;
 };
 
-/// The table's ranges; the time limit only matters (and is only checked) without a deadline.
-void requireOmplParameters(const OmplParameters& p, bool needs_time_limit, const std::string& prefix) {
-  for (const NamedParameter<OmplParameters>& parameter : omplParameterTable())
-    if (needs_time_limit || parameter.name != "time_limit") requireParameterValue(parameter, parameter.get(p), prefix);
-}
-
 /// A body either world knows: a robot link or an object.
 bool knownBody(PlannerContext& context, const std::string& name) {
   return context.model().robot().findLink(name) >= 0 || context.world().hasObject(name) ||
@@ -417,6 +411,11 @@ JointTrajectory timeJointPath(const KinematicModel& model, const std::vector<Eig
     trajectory.positions.push_back(waypoints[k]);
   }
   return trajectory;
+}
+
+void requireOmplParameters(const OmplParameters& parameters, bool needs_time_limit, const std::string& prefix) {
+  for (const NamedParameter<OmplParameters>& parameter : omplParameterTable())
+    if (needs_time_limit || parameter.name != "time_limit") requireParameterValue(parameter, parameter.get(parameters), prefix);
 }
 
 JointPathResult planJointPath(PlannerContext& context, const JointPathRequest& request) {

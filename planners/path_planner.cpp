@@ -436,7 +436,7 @@ PathPlan planPath(PlannerContext& context, const PathRequest& request) {
           "must be finite and non-negative");
   if (request.target_joints.size() != 0) model.requireConfiguration(request.target_joints, "request.target_joints");
   requirePathParameters(request.parameters);
-  requireParameters(request.ompl, omplParameterTable(), "request.ompl.");
+  requireOmplParameters(request.ompl, !request.stack.deadline.has_value(), "request.ompl.");
   for (const auto& [a, b] : request.allowed_contacts)
     require(!a.empty() && !b.empty(), "request.allowed_contacts", "body names must not be empty");
   const Situation& situation = context.situation();

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -120,6 +121,12 @@ TEST(ParameterTable, EachPlannerRefusesAParameterOutsideItsRangeNamingIt) {
   path.parameters = {};
   path.ompl.speed_scale = 2.0;
   EXPECT_EQ(refused([&] { planPath(*context, path); }), "request.ompl.speed_scale");
+  // OMPL's time limit only counts without a deadline (the fallback then plans until the deadline).
+  path.ompl = {};
+  path.ompl.time_limit = 0.0;
+  EXPECT_EQ(refused([&] { planPath(*context, path); }), "request.ompl.time_limit");
+  path.stack.deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  EXPECT_EQ(refused([&] { planPath(*context, path); }), "");
   SpreadingParameters spreading;
   spreading.amplitude_iterations = 500;
   EXPECT_EQ(refused([&] { planSpreading({{0, 0}, {0.2, 0}, {0.2, 0.1}}, spreading); }),

@@ -56,6 +56,10 @@ struct JointPathResult {
   double joint_length = 0.0;           ///< Sum of joint-space segment lengths [rad].
 };
 
+/// Checks `parameters` against omplParameterTable(), naming a field as PREFIX + name; time_limit
+/// only when `needs_time_limit` (a query with a deadline plans until the deadline instead).
+void requireOmplParameters(const OmplParameters& parameters, bool needs_time_limit, const std::string& prefix);
+
 /// Plans in joint space with RRTConnect in the context's current situation; throws InvalidArgument
 /// naming the field for NaN or wrongly sized configurations, bad parameters or unknown body names in
 /// allowed_contacts. The same seed gives the same trajectory whenever planning and simplification
