@@ -463,8 +463,9 @@ struct Build {
   }
   /// Robot time at which the current state was entered.
   double entered() const { return c->robot().time() - m->elapsedInState(); }
-  /// The standalone Stop state: back to theta = 0 (the stroke finishing), then [END].
-  void stop(std::function<void()> entry = {}) const {
+  /// The standalone Stop state: back to theta = 0 (the stroke finishing), then [END]; a stop on
+  /// the target that checkStop() finds premature goes back to `resume` (as the controller's does).
+  void stop(const std::string& resume, std::function<void()> entry = {}) const {
     if (!standalone) return;
     Context ctx = c;
     const double vmax = ctx->parameters().max_tilt_velocity;
@@ -474,6 +475,7 @@ struct Build {
           ctx->stopShaking();
           if (entry) entry();
         })
+        .when([ctx] { return ctx->checkStop() == StopCheck::Short && !ctx->timeUp(); }, resume)
         .when([ctx, tol] { return ctx->theta() <= tol && !ctx->vibrating(); }, kEndState, [ctx] { ctx->end(); })
         .otherwise("", [ctx, vmax] { ctx->tiltToward(0.0, vmax); });
   }
@@ -523,7 +525,7 @@ std::shared_ptr<StateMachine> makeTipping(std::shared_ptr<FlowSkillContext> cont
       .otherwise("", [c, pour_velocity] { c->setTilt(pour_velocity); });
 
   // Stop (Phase 3): back to theta = 0.
-  b.stop();
+  b.stop("find_flow");
   return machine;
 }
 
@@ -562,7 +564,7 @@ std::shared_ptr<StateMachine> makeShakingA(std::shared_ptr<FlowSkillContext> con
   // Shake: shakeA() in bouts of the shaking timer; no flow for 2 s (jam detection) ends it.
   addShakeState(*machine, b, c, done, [c] { c->startShakingA(); });
 
-  b.stop();
+  b.stop("to_max");
   return machine;
 }
 
@@ -588,7 +590,7 @@ std::shared_ptr<StateMachine> makeShakingB(std::shared_ptr<FlowSkillContext> con
   // Shake: shakeB(phi) in bouts (phi drawn before and scored after each); jam detection ends it.
   addShakeState(*machine, b, c, done, [c] { c->startShakingB(); });
 
-  b.stop();
+  b.stop("find_flow");
   return machine;
 }
 
@@ -623,7 +625,7 @@ std::shared_ptr<StateMachine> makeTapping(std::shared_ptr<FlowSkillContext> cont
       .otherwise("", [c] { c->setTilt(0.0); });
 
   // Stop: rtoinit() (nothing to move with one arm), back to theta = 0.
-  b.stop();
+  b.stop("tilt");
   return machine;
 }
 

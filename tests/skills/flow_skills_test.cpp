@@ -215,6 +215,26 @@ TEST(ShakingA, ShakesAtItsTiltLimitAndPoursFromAJamBottleWithoutGoingBelowTheSta
   EXPECT_FALSE(robot->truth().collided);
 }
 
+TEST(ShakingA, StandaloneAPrematureStopGoesBackToToMaxUntilTheTargetIsIn) {
+  // Coffee powder flows only while shaken: the onset controller's stop, made from the flow and the
+  // turn back, comes far too early; checkStop() finds the settled reading short and the machine
+  // goes back to To Max instead of ending with the target counted reached.
+  const PourScene& scene = pourScene("jar_coffee");
+  ASSERT_TRUE(scene.ok) << scene.message;
+  const double fill = 0.07, target = 0.045;
+  auto robot = makeRobot(scene, "coffee_powder", fill, 71);
+  auto context = makeContext(*robot, scene, "coffee_powder", fill, target, 40.0, true);
+  auto shaking = makeShakingA(context);
+  Trace trace;
+  ASSERT_EQ(shaking->run(context->clock(), trace, 0.02, 80.0), MachineStatus::Ended) << shaking->failureReason();
+  EXPECT_TRUE(inOrder(statesOf(trace, "shaking_a"), {"to_max", "stop", "to_max", "stop"})) << trace.toJson();
+  EXPECT_TRUE(context->targetWasReached());
+  EXPECT_LT(context->leadScale(), 0.5);
+  const double tolerance = FlowSkillParameters{}.resume_shortfall * capacityMass(scene, "coffee_powder");
+  EXPECT_GE(robot->truth().in_receiver, target - tolerance - 0.002);
+  EXPECT_EQ(context->checkStop(), StopCheck::Settled);  // decided once: no second answer
+}
+
 TEST(ShakingB, ShakesAtTheFlowAngleAndPoursFromTheHardJamBottle) {
   const PourScene& scene = pourScene("bottle_jam_b3", kJamRaise);
   ASSERT_TRUE(scene.ok) << scene.message;
