@@ -204,9 +204,11 @@ struct FlowController::Impl {
           credit();
           machine->setOutcome(ctx->targetWasReached() ? "target" : "t_max");
         })
-        .when([c] { return c->checkStop() == StopCheck::Short && !c->timeUp(); }, "select")
+        .when([c] { return c->checkStop() == StopCheck::Short && !c->timeUp(); }, "select",
+              [this] { machine->setOutcome("short"); })
         .when([c, tol] { return c->theta() <= tol && !c->vibrating(); }, kEndState,
               [this] {
+                machine->setOutcome(ctx->targetWasReached() ? "target" : "t_max");  // a late shortfall counts
                 ctx->end();
                 ended = true;
                 end_time = robot.time();

@@ -366,6 +366,10 @@ TEST(FlowController, AStopPredictedTooEarlyResumesUntilTheTargetIsIn) {
     EXPECT_LT(controller.context().leadScale(), 0.5) << "seed " << seed;
     EXPECT_TRUE(inOrder(statesOf(trace, "flow_ctrl"), {"select", "shaking_a", "stop", "select", "shaking_a", "stop"}))
         << trace.toJson();
+    const std::vector<TraceEntry> stops = trace.visits("flow_ctrl/stop");
+    ASSERT_GE(stops.size(), 2u);
+    EXPECT_EQ(stops.front().outcome, "short");
+    EXPECT_EQ(stops.back().outcome, "target");
   }
 }
 

@@ -18,10 +18,10 @@
 // past the predicted arrival without flow, FlowSkillContext::checkStop()); when the settled reading
 // is then more than resume_shortfall of the capacity below the target and t_max has not passed, the
 // prediction was too high: flow control goes back to "select" from the tilt it has reached, with
-// later predictions scaled by what actually arrived. Reaching theta = 0 first ends flow control as
-// before. A material that flows only while shaken (a cohesive powder
-// turned over) stops with the strokes, so its arrival falls far short of a prediction made from
-// the turn back.
+// later predictions scaled by what actually arrived (the stop's trace outcome reads "short").
+// Reaching theta = 0 first ends flow control as before. A material that flows only while shaken
+// (a cohesive powder turned over) stops with the strokes, so its arrival falls far short of a
+// prediction made from the turn back.
 //
 // Scores (REFERENCE §2, seed 001 §6.3): a skill's score is 100 * (amount poured during its run as
 // a fraction of the receiver's capacity mass) / (its run's duration); the last skill's run is also

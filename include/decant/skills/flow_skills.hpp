@@ -36,9 +36,10 @@
 //   second, twice a second): rtotap() and rtoinit() have nothing to move and only mark the states.
 // - Standalone machines (SkillMode::Standalone) carry the Common stop condition and a Stop state
 //   (back to theta = 0, then [END]; a stop on the target that checkStop() finds premature goes
-//   back to the skill's Find Flow, To Max or Tilt state); under the flow controller (SkillMode::Nested, seed 001
-//   §5.2.4) their Stop is removed and their terminal conditions go to [END], i.e. back to the
-//   controller's selection, and the controller's own Common condition pre-empts them.
+//   back to the skill's Find Flow, To Max or Tilt state); under the flow controller
+//   (SkillMode::Nested, seed 001 §5.2.4) their Stop is removed and their terminal conditions go
+//   to [END], i.e. back to the controller's selection, and the controller's own Common condition
+//   pre-empts them.
 
 #include "decant/core/pose.hpp"
 #include "decant/core/units.hpp"

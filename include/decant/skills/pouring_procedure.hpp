@@ -62,8 +62,8 @@ struct PouringParameters {
   /// planning world (IK and collisions in tilt_check_step steps, up to turned over). Flow control
   /// may need the tilt where fill minus target would flow out (the onset controller's prediction,
   /// a granular material's angle of repose included) plus tilt_margin, or turned over when the
-  /// material may jam (opening below jam_ratio grains; neededPourTilt); when the arm or the scene stops the
-  /// tipping before that, the pouring location is planned again raise_step higher, up to
+  /// material may jam (opening below jam_ratio grains; neededPourTilt); when the arm or the scene
+  /// stops the tipping before that, the pouring location is planned again raise_step higher, up to
   /// max_raise, and the plan that serves the need best is kept (bottles are poured turned over,
   /// seed 001 §8.1.2). Flow control never tilts beyond the checked tilt.
   double tilt_check_step = 0.02;    ///< [rad] (near the arm's steps under flow control, so both IK paths agree).
