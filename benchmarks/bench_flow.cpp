@@ -19,7 +19,8 @@
 //     container, the best skill is the one with the highest mean score over 3 single-skill runs;
 //     then learning trials (the selector kept across them) until the skill the selector prefers
 //     at a trial's start (highest probability) is the best one; at most kMaxSelectionTrials;
-//     kSelectionRepeats independent learners, the median counts. The jam bottles pour as in (a),
+//     kSelectionRepeats independent learners, the median counts (each learner's tipping UCB at
+//     its end is reported beside: an untried skill's stays 1.5). The jam bottles pour as in (a),
 //     the others half full, 0.3 of the bowl (seed 001 §8.1.5) in 60 s.
 //     Target: <= 6 trials for >= 80 % of the containers.
 // (c) CMA-ES on shaking B's phi (seed 003: 11 trials of 4 individuals): 11 pours of B3 with peas,
@@ -302,7 +303,7 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
     }
     // Learning runs from the seed's initial scores: trials until the skill the selector prefers
     // at a trial's start is the best one (kMaxSelectionTrials + 1: not within kMaxSelectionTrials).
-    std::vector<double> trial_counts;
+    std::vector<double> trial_counts, tipping_ucb;
     for (int repeat = 0; repeat < (quick ? 1 : kSelectionRepeats); ++repeat) {
       SkillSelector selector = SkillSelector::flowControl();
       int trials = kMaxSelectionTrials + 1;
@@ -321,6 +322,9 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
         pourOnce(model, st, material, fill, request, 200 + 100 * static_cast<std::uint64_t>(repeat) + t);
       }
       trial_counts.push_back(trials);
+      // What the learner ended with: tipping's UCB against an untried skill's (0.5 + 1.0) tells why
+      // a learner that never left tipping did not (docs/skills.md).
+      tipping_ucb.push_back(selector.ucb()[selector.indexOf("tipping")]);
     }
     const double trials = median(trial_counts);
     const bool found = trials <= kMaxSelectionTrials;
@@ -332,6 +336,7 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
     row.set("single_skill_scores", sj);
     row.set("trials_until_best", found ? trials : -1.0);
     row.set("trials_per_learner", trial_counts);
+    row.set("tipping_final_ucb", tipping_ucb);
     selection.push_back(row);
     std::string counts;
     for (double n : trial_counts) {
