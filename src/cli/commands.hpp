@@ -28,6 +28,10 @@ int storeCommand(const std::vector<std::string>& args);
 /// `decant tactile calibrate --lifts FILE --out FILE [--method seed|fingertip] [--json]`.
 int tactileCommand(const std::vector<std::string>& args);
 
+/// Prints `help` to standard output and returns true when args[0] is "help" or "--help" (the
+/// subcommand then exits 0).
+bool printedHelp(const std::vector<std::string>& args, const char* help);
+
 // ---------------------------------------------------------------------------------------------
 // What `decant plan` and `decant report` share (plan_command.cpp).
 

@@ -588,11 +588,14 @@ void printHeld(std::ostream& out, const ClientOptions& options, const v1::PlanGr
 
 }  // namespace
 
+bool printedHelp(const std::vector<std::string>& args, const char* help) {
+  if (args.empty() || (args[0] != "help" && args[0] != "--help")) return false;
+  std::cout << help;
+  return true;
+}
+
 int planCommand(const std::vector<std::string>& args) {
-  if (!args.empty() && (args[0] == "help" || args[0] == "--help")) {
-    std::cout << kPlanHelp;
-    return 0;
-  }
+  if (printedHelp(args, kPlanHelp)) return 0;
   if (args.empty()) throw InvalidArgument("plan", "expects grasp, pour, path, regrasp or spreading (`decant plan help`)");
   const std::string kind = args[0];
   if (kind != "grasp" && kind != "pour" && kind != "path" && kind != "regrasp" && kind != "spreading")

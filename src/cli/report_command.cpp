@@ -32,10 +32,7 @@ constexpr const char* kReportHelp =
 }  // namespace
 
 int reportCommand(const std::vector<std::string>& args) {
-  if (!args.empty() && (args[0] == "help" || args[0] == "--help")) {
-    std::cout << kReportHelp;
-    return 0;
-  }
+  if (printedHelp(args, kReportHelp)) return 0;
   if (args.empty()) throw InvalidArgument("report", "expects grasp, pour, path or regrasp (`decant report help`)");
   const std::string kind = args[0];
   if (kind != "grasp" && kind != "pour" && kind != "path" && kind != "regrasp")

@@ -111,10 +111,7 @@ int pruneStore(const std::string& store_path, std::optional<double> older_than, 
 }  // namespace
 
 int storeCommand(const std::vector<std::string>& args) {
-  if (!args.empty() && (args[0] == "help" || args[0] == "--help")) {
-    std::cout << kStoreHelp;
-    return 0;
-  }
+  if (printedHelp(args, kStoreHelp)) return 0;
   if (args.empty()) throw InvalidArgument("store", "expects export, import, stats or prune (`decant store help`)");
   const std::string& action = args[0];
   if (action != "export" && action != "import" && action != "stats" && action != "prune")

@@ -70,10 +70,7 @@ int calibrate(const std::string& lifts_path, const std::string& out_path, const 
 }  // namespace
 
 int tactileCommand(const std::vector<std::string>& args) {
-  if (!args.empty() && (args[0] == "help" || args[0] == "--help")) {
-    std::cout << kTactileHelp;
-    return 0;
-  }
+  if (printedHelp(args, kTactileHelp)) return 0;
   if (args.empty() || args[0] != "calibrate")
     throw InvalidArgument("tactile", "expects calibrate (`decant tactile help`)");
   std::string lifts, out, method = "seed";
