@@ -63,11 +63,19 @@ Eigen::Matrix<double, 6, 1> poseError(const Pose& from, const Pose& to) {
   return e;
 }
 
+bool isRotation(const Eigen::Matrix3d& rotation, double tolerance) {
+  if (!rotation.allFinite()) return false;
+  if (!(rotation.transpose() * rotation).isApprox(Eigen::Matrix3d::Identity(), tolerance)) return false;
+  return rotation.determinant() > 0.0;
+}
+
+void requireRotation(const Eigen::Matrix3d& rotation, const char* argument) {
+  if (!rotation.allFinite()) throw InvalidArgument(argument, "is not finite");
+  if (!isRotation(rotation)) throw InvalidArgument(argument, "is not a rotation matrix");
+}
+
 bool isValidPose(const Pose& pose, double tolerance) {
-  if (!pose.matrix().allFinite()) return false;
-  const Eigen::Matrix3d r = pose.linear();
-  if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), tolerance)) return false;
-  return r.determinant() > 0.0;
+  return pose.matrix().allFinite() && isRotation(pose.linear(), tolerance);
 }
 
 void requireValidPose(const Pose& pose, const char* argument) {

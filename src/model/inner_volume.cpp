@@ -1,6 +1,7 @@
 #include "decant/model/inner_volume.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/pose.hpp"
 #include "decant/core/units.hpp"
 
 #include <Eigen/Geometry>
@@ -26,12 +27,6 @@ constexpr int kOnsetScan = 64;
 /// Mouths with at most this many points are handled without heap allocation.
 constexpr std::size_t kMouthBuffer = 128;
 
-void requireRotation(const Eigen::Matrix3d& rotation, const char* argument) {
-  require(rotation.allFinite(), argument, "is not finite");
-  require((rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
-              rotation.determinant() > 0.0,
-          argument, "is not a rotation matrix");
-}
 
 bool insidePolygon(const std::vector<Eigen::Vector2d>& polygon, double x, double y) {
   bool inside = false;

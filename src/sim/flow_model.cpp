@@ -1,6 +1,7 @@
 #include "decant/sim/flow_model.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/pose.hpp"
 #include "decant/core/units.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -240,10 +241,7 @@ double FlowModel::dischargeRate(double head) const {
 
 void FlowModel::step(const FlowInput& input, double dt) {
   require(std::isfinite(dt) && dt > 0.0, "dt", "must be positive and finite");
-  require(input.rotation.allFinite() &&
-              (input.rotation.transpose() * input.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
-              input.rotation.determinant() > 0.0,
-          "input.rotation", "is not a rotation matrix");
+  requireRotation(input.rotation, "input.rotation");
   require(input.acceleration.allFinite(), "input.acceleration", "is not finite");
   const FlowModelParameters& p = parameters_;
   const bool solid = material_.kind != MaterialKind::Liquid;

@@ -1,6 +1,7 @@
 #include "decant/tactile/mass_calibration.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/pose.hpp"
 #include "decant/core/json.hpp"
 #include "decant/core/units.hpp"
 #include "decant/tactile/mass_estimator.hpp"
@@ -211,8 +212,7 @@ CalibrationLift parseLift(const JsonValue& root) {
     for (int i = 0; i < kHandFingers; ++i) h.contact_angle[static_cast<std::size_t>(i)] = angles[i];
     const std::array<Vec3, 3> rows = finiteRows(root, "hand_to_world");
     for (int r = 0; r < 3; ++r) h.hand_to_world.row(r) = rows[static_cast<std::size_t>(r)].transpose();
-    if ((h.hand_to_world.transpose() * h.hand_to_world - Eigen::Matrix3d::Identity()).norm() > 1e-6)
-      throw Error("field 'hand_to_world' is not a rotation");
+    if (!isRotation(h.hand_to_world)) throw Error("field 'hand_to_world' is not a rotation");
     lift.forces = h;
   }
   return lift;
@@ -372,8 +372,7 @@ MassCalibration fitMassCalibration(const std::vector<CalibrationLift>& lifts, co
 
 void MassCalibrator::beginLift(double known_mass, const Eigen::Matrix3d& hand_to_world) {
   require(std::isfinite(known_mass) && known_mass > 0.0, "known_mass", "must be positive");
-  require(hand_to_world.allFinite() && (hand_to_world.transpose() * hand_to_world - Eigen::Matrix3d::Identity()).norm() < 1e-6,
-          "hand_to_world", "must be a rotation");
+  requireRotation(hand_to_world, "hand_to_world");
   require(!active_, "known_mass", "a lift is already in progress; call endLift() first");
   active_ = true;
   known_ = known_mass;

@@ -57,5 +57,22 @@ TEST(Pose, RequireValidPoseNamesTheArgument) {
   EXPECT_NO_THROW(requireValidPose(makePose(Vec3(1, 0, 0), Vec3(1, 2, 3)), "target"));
 }
 
+TEST(Pose, IsRotationRefusesReflectionsSkewAndNaN) {
+  EXPECT_TRUE(isRotation(rpyToMatrix(Vec3(0.3, -0.2, 1.0))));
+  EXPECT_FALSE(isRotation(Eigen::Vector3d(1, 1, -1).asDiagonal().toDenseMatrix()));  // a mirror
+  Eigen::Matrix3d skewed = Eigen::Matrix3d::Identity();
+  skewed(0, 1) = 0.3;
+  EXPECT_FALSE(isRotation(skewed));
+  Eigen::Matrix3d nan = Eigen::Matrix3d::Identity();
+  nan(2, 2) = std::nan("");
+  EXPECT_FALSE(isRotation(nan));
+  try {
+    requireRotation(-Eigen::Matrix3d::Identity(), "hand_to_world");
+    FAIL() << "no throw";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), "hand_to_world");
+  }
+}
+
 }  // namespace
 }  // namespace decant

@@ -26,6 +26,12 @@ Vec3 rotationError(const Eigen::Matrix3d& from, const Eigen::Matrix3d& to);
 /// Position and orientation difference (to - from) as a 6-vector [dp; rotationError] in the world frame.
 Eigen::Matrix<double, 6, 1> poseError(const Pose& from, const Pose& to);
 
+/// True when every coefficient of `rotation` is finite and it is orthonormal to `tolerance` with
+/// determinant +1 (no reflection).
+bool isRotation(const Eigen::Matrix3d& rotation, double tolerance = 1e-6);
+/// Throws InvalidArgument naming `argument` when `rotation` is not finite or not a rotation.
+void requireRotation(const Eigen::Matrix3d& rotation, const char* argument);
+
 /// True when every coefficient of the pose is finite and its rotation is orthonormal to tolerance.
 bool isValidPose(const Pose& pose, double tolerance = 1e-6);
 /// Throws InvalidArgument naming `argument` when the pose is not finite or not a rigid rotation.
