@@ -404,9 +404,6 @@ struct PouringProcedure::Impl {
     retryOrFail(m, grasp_attempts, "plan_grasp", why, PouringFailure::Execution);
   }
 
-  /// True when the material may jam in the source's opening.
-  bool mayJam() const { return decant::mayJam(situation.source, request.material, parameters.jam_ratio); }
-
   /// The tilt flow control may need from `plan` (neededPourTilt), for the known fill or a full source.
   double neededTilt(const PourPlan& plan) const {
     const double fill = request.known_fill.value_or(InnerVolume(situation.source).capacity() * request.material.bulk_density);
@@ -588,7 +585,7 @@ struct PouringProcedure::Impl {
     f.spreading_points = spreading_points;
     // Shaking and tapping break arches (seed 001 §8.1.2); a material that cannot jam in this
     // opening (a liquid, or grains at most 1/jam_ratio of it, REFERENCE §5) is tipped only.
-    if (request.spreading || !mayJam()) f.skills = {"tipping"};
+    if (request.spreading || !mayJam(situation.source, request.material, parameters.jam_ratio)) f.skills = {"tipping"};
     f.seed = seeds.nextWord();
     flow = std::make_unique<FlowController>(robot, f, parameters.flow);
     clock.delegateTo(flow.get());
