@@ -19,10 +19,11 @@
 //     container, the best skill is the one with the highest mean score over 3 single-skill runs;
 //     then learning trials (the selector kept across them) until the skill the selector prefers
 //     at a trial's start (highest probability) is the best one; at most kMaxSelectionTrials;
-//     kSelectionRepeats independent learners, the median counts (each learner's tipping UCB at
-//     its end is reported beside: an untried skill's stays 1.5). The jam bottles pour as in (a),
-//     the others half full, 0.3 of the bowl (seed 001 §8.1.5) in 60 s.
-//     Target: <= 6 trials for >= 80 % of the containers.
+//     kSelectionRepeats independent learners, the median counts. Run for decant's flow-control
+//     learner (explore_untried, docs/skills.md) and for the seed's exactly, on the same seeds
+//     (the seed's rows report each learner's final tipping UCB: an untried skill's stays 1.5).
+//     The jam bottles pour as in (a), the others half full, 0.3 of the bowl (seed 001 §8.1.5) in
+//     60 s. Target (decant's learner): <= 6 trials for >= 80 % of the containers.
 // (c) CMA-ES on shaking B's phi (seed 003: 11 trials of 4 individuals): 11 pours of B3 with peas,
 //     shaking B only, one learner across them; pour time of the first and the last; repeated for
 //     kPhiRepeats independent learners; target: the last >= 20 % shorter than the first (median).
@@ -65,7 +66,7 @@ namespace {
 constexpr int kTable2Runs = 3;             ///< Seed 001 Table 2: failures of 3 runs.
 constexpr int kMaxSelectionTrials = 10;    ///< (b) trials at most per container.
 constexpr int kBestSkillRuns = 3;          ///< (b) single-skill runs that decide the best skill.
-constexpr int kSelectionRepeats = 3;       ///< (b) independent learners per container (the median counts).
+constexpr int kSelectionRepeats = 9;       ///< (b) independent learners per container (the median counts).
 constexpr int kPhiTrials = 11;             ///< (c) seed 003: 11 trials.
 constexpr int kPhiRepeats = 3;             ///< (c) independent learners.
 constexpr double kJamFill = 0.15;          ///< Peas held in the jam bottles [kg] (seed 001 gives no amounts for Table 2; the flow model's Table 2 fit, docs/flow_model.md).
@@ -275,7 +276,7 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
   if (quick) cases.resize(2);
   std::vector<Json> selection;
   rows.clear();
-  long within_six = 0;
+  long within_six = 0, seed_within_six = 0;
   const std::vector<std::string> skills{"tipping", "shaking_a", "shaking_b"};
   for (const Case& c : cases) {
     const MaterialModel material = library.material(c.material);
@@ -302,54 +303,71 @@ int runFlowBench(const std::vector<std::string>& arguments, std::ostream& out) {
       if (scores[skill] > best_score) best_score = scores[skill], best = skill;
     }
     // Learning runs from the seed's initial scores: trials until the skill the selector prefers
-    // at a trial's start is the best one (kMaxSelectionTrials + 1: not within kMaxSelectionTrials).
-    std::vector<double> trial_counts, tipping_ucb;
-    for (int repeat = 0; repeat < (quick ? 1 : kSelectionRepeats); ++repeat) {
-      SkillSelector selector = SkillSelector::flowControl();
-      int trials = kMaxSelectionTrials + 1;
-      for (int t = 1; t <= kMaxSelectionTrials; ++t) {
-        const std::vector<double> p = selector.probabilities();
-        const auto preferred = static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin());
-        if (selector.names()[preferred] == best) {
-          trials = t;
-          break;
+    // at a trial's start is the best one (kMaxSelectionTrials + 1: not within kMaxSelectionTrials),
+    // and what the learner ended with: tipping's UCB against an untried skill's (0.5 + 1.0) tells
+    // why the seed's learner, when it never left tipping, did not (docs/skills.md).
+    struct Learning {
+      std::vector<double> trials, tipping_ucb;
+    };
+    const auto learn = [&](const SkillSelectionOptions& options) {
+      Learning l;
+      for (int repeat = 0; repeat < (quick ? 1 : kSelectionRepeats); ++repeat) {
+        SkillSelector selector = SkillSelector::flowControl(options);
+        int trials = kMaxSelectionTrials + 1;
+        for (int t = 1; t <= kMaxSelectionTrials; ++t) {
+          const std::vector<double> p = selector.probabilities();
+          const auto preferred = static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin());
+          if (selector.names()[preferred] == best) {
+            trials = t;
+            break;
+          }
+          FlowControlRequest request;
+          request.target_amount = target;
+          request.max_duration = c.t_max;
+          request.selector = &selector;
+          request.fixed_phi = 0.25 * M_PI;
+          pourOnce(model, st, material, fill, request, 200 + 100 * static_cast<std::uint64_t>(repeat) + t);
         }
-        FlowControlRequest request;
-        request.target_amount = target;
-        request.max_duration = c.t_max;
-        request.selector = &selector;
-        request.fixed_phi = 0.25 * M_PI;
-        pourOnce(model, st, material, fill, request, 200 + 100 * static_cast<std::uint64_t>(repeat) + t);
+        l.trials.push_back(trials);
+        l.tipping_ucb.push_back(selector.ucb()[selector.indexOf("tipping")]);
       }
-      trial_counts.push_back(trials);
-      // What the learner ended with: tipping's UCB against an untried skill's (0.5 + 1.0) tells why
-      // a learner that never left tipping did not (docs/skills.md).
-      tipping_ucb.push_back(selector.ucb()[selector.indexOf("tipping")]);
-    }
-    const double trials = median(trial_counts);
-    const bool found = trials <= kMaxSelectionTrials;
+      return l;
+    };
+    const Learning ours = learn(flowControlSelectionOptions(true));
+    const Learning seeds = learn(flowControlSelectionOptions(false));
+    const double trials = median(ours.trials), seed_trials = median(seeds.trials);
     within_six += trials <= 6.0;
+    seed_within_six += seed_trials <= 6.0;
+    const auto found = [](double n) { return n <= kMaxSelectionTrials ? n : -1.0; };
     Json row;
     row.set("source", c.source).set("material", c.material).set("best_skill", best);
     Json sj;
     for (const auto& [skill, score] : scores) sj.set(skill, score);
     row.set("single_skill_scores", sj);
-    row.set("trials_until_best", found ? trials : -1.0);
-    row.set("trials_per_learner", trial_counts);
-    row.set("tipping_final_ucb", tipping_ucb);
+    row.set("trials_until_best", found(trials));
+    row.set("trials_per_learner", ours.trials);
+    row.set("seed_trials_until_best", found(seed_trials));
+    row.set("seed_trials_per_learner", seeds.trials);
+    row.set("seed_tipping_final_ucb", seeds.tipping_ucb);
     selection.push_back(row);
-    std::string counts;
-    for (double n : trial_counts) {
-      if (!counts.empty()) counts += ' ';
-      if (n > kMaxSelectionTrials) counts += '>';
-      counts += std::to_string(n > kMaxSelectionTrials ? kMaxSelectionTrials : static_cast<int>(n));
-    }
-    rows.push_back({c.source + "/" + c.material, best, found ? fixed(trials, 0) : "> " + std::to_string(kMaxSelectionTrials), counts});
+    const auto cell = [](const std::vector<double>& counts) {
+      std::string text;
+      for (double n : counts) {
+        if (!text.empty()) text += ' ';
+        if (n > kMaxSelectionTrials) text += '>';
+        text += std::to_string(n > kMaxSelectionTrials ? kMaxSelectionTrials : static_cast<int>(n));
+      }
+      return text;
+    };
+    const auto total = [](double n) { return n <= kMaxSelectionTrials ? fixed(n, 0) : "> " + std::to_string(kMaxSelectionTrials); };
+    rows.push_back({c.source + "/" + c.material, best, total(trials), cell(ours.trials), total(seed_trials), cell(seeds.trials)});
   }
   json.set("skill_selection", selection);
-  json.set("skill_selection_within_6_fraction", cases.empty() ? 0.0 : double(within_six) / double(cases.size()));
-  out << "\n(b) skill selection: trials until the best skill is preferred\n";
-  printTable(out, {"case", "best skill", "trials (median)", "per learner"}, rows);
+  const auto fraction = [&cases](long n) { return cases.empty() ? 0.0 : double(n) / double(cases.size()); };
+  json.set("skill_selection_within_6_fraction", fraction(within_six));
+  json.set("seed_skill_selection_within_6_fraction", fraction(seed_within_six));
+  out << "\n(b) skill selection: trials until the best skill is preferred (decant's learner; the seed's)\n";
+  printTable(out, {"case", "best skill", "trials (median)", "per learner", "seed's (median)", "seed's per learner"}, rows);
 
   // (c) CMA-ES on phi.
   std::vector<Json> phi_runs;

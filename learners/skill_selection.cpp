@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <set>
 #include <utility>
 
@@ -70,9 +71,14 @@ void SkillSelector::validate() const {
   require(std::isfinite(options_.temperature) && options_.temperature > 0.0, "options", "temperature must be finite and > 0");
 }
 
-SkillSelector SkillSelector::flowControl() {
+SkillSelectionOptions flowControlSelectionOptions(bool explore_untried) {
   SkillSelectionOptions options;
   options.alpha = kFlowControlSkillAlpha;
+  options.explore_untried = explore_untried;
+  return options;
+}
+
+SkillSelector SkillSelector::flowControl(const SkillSelectionOptions& options) {
   return SkillSelector({"tipping", "shaking_a", "shaking_b"},
                        std::vector<double>(std::begin(kFlowControlInitialMeans), std::end(kFlowControlInitialMeans)),
                        options);
@@ -94,6 +100,12 @@ std::vector<double> SkillSelector::stddevs() const {
 std::vector<double> SkillSelector::ucb() const {
   std::vector<double> u = stddevs();
   for (std::size_t i = 0; i < size(); ++i) u[i] = means_[i] + options_.ucb_weight * u[i];
+  if (!options_.explore_untried) return u;
+  double best_updated = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < size(); ++i)
+    if (counts_[i] > 0) best_updated = std::max(best_updated, u[i]);
+  for (std::size_t i = 0; i < size(); ++i)
+    if (counts_[i] == 0) u[i] = std::max(u[i], best_updated);
   return u;
 }
 
@@ -146,6 +158,8 @@ std::string SkillSelector::toJson() const {
   appendNumber(out, options_.ucb_weight);
   out += ",\"temperature\":";
   appendNumber(out, options_.temperature);
+  out += ",\"explore_untried\":";
+  out += options_.explore_untried ? "true" : "false";
   out += '}';
   return out;
 }
@@ -174,6 +188,8 @@ SkillSelector SkillSelector::fromJson(const std::string& json) {
     s.options_.alpha = number("alpha");
     s.options_.ucb_weight = number("ucb_weight");
     s.options_.temperature = number("temperature");
+    const JsonValue* explore = jsonField(root, "explore_untried", JsonValue::Kind::Bool, false);
+    s.options_.explore_untried = explore && explore->boolean;
     s.validate();
   } catch (const InvalidArgument& e) {
     fail(e.what());

@@ -279,9 +279,7 @@ FlowController::FlowController(RobotInterface& robot, FlowControlRequest request
     if (!covers) {
       std::vector<double> means;
       for (const std::string& s : skills) means.push_back(initialMean(s, parameters));
-      SkillSelectionOptions options;
-      options.alpha = kFlowControlSkillAlpha;
-      fresh = SkillSelector(skills, means, options);
+      fresh = SkillSelector(skills, means, flowControlSelectionOptions());
     }
     impl.own_selector.emplace(std::move(fresh));
     impl.selector = &*impl.own_selector;

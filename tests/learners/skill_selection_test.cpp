@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -32,6 +33,9 @@ TEST(SkillSelection, FlowControlInitialState) {
   EXPECT_EQ(s.options().alpha, 0.4);
   EXPECT_EQ(s.options().temperature, 0.1);
   EXPECT_EQ(s.options().ucb_weight, 1.0);
+  EXPECT_TRUE(s.options().explore_untried);  // decant's flow control; the seed's learner has it off.
+  EXPECT_FALSE(SkillSelector::flowControl(flowControlSelectionOptions(false)).options().explore_untried);
+  EXPECT_FALSE(SkillSelectionOptions{}.explore_untried);
   EXPECT_EQ(s.indexOf("shaking_b"), 2u);
   EXPECT_THROW(s.indexOf("tapping"), InvalidArgument);
 }
@@ -144,6 +148,60 @@ TEST(SkillSelection, FlowControlSelectorConvergesToo) {
   EXPECT_GT(late_best / 10.0, 0.9);
 }
 
+TEST(SkillSelection, ExploreUntriedLiftsAnUntriedSkillToTheBestUpdatedUcb) {
+  SkillSelector ours = SkillSelector::flowControl();
+  SkillSelector seed = SkillSelector::flowControl(flowControlSelectionOptions(false));
+  // Nothing updated: the priors alone, as the seed (tipping first with p 0.987).
+  EXPECT_EQ(ours.ucb(), seed.ucb());
+  ours.update(0, 1.6);
+  seed.update(0, 1.6);
+  // Tipping: mu = 0.6 + 0.64 = 1.24, E[s^2] = 1.2 + 1.024 = 2.224, UCB = 1.24 + sqrt(2.224 - 1.5376).
+  const double tipping = 1.24 + std::sqrt(2.224 - 1.24 * 1.24);
+  EXPECT_NEAR(seed.ucb()[0], tipping, 1e-12);
+  EXPECT_EQ(seed.ucb()[1], 1.5);  // The seed: an untried skill keeps its prior.
+  EXPECT_EQ(ours.ucb()[0], seed.ucb()[0]);
+  EXPECT_EQ(ours.ucb()[1], ours.ucb()[0]);  // Ours: as good as the best tried one.
+  EXPECT_EQ(ours.ucb()[2], ours.ucb()[0]);
+  EXPECT_NEAR(ours.probabilities()[1], 1.0 / 3.0, 1e-15);
+  // A tried skill below an untried one's prior does not pull that prior down.
+  SkillSelector low = SkillSelector::flowControl();
+  low.update(0, 0.0);
+  low.update(0, 0.0);  // mu 0.36, E[s^2] 0.72: UCB 0.36 + sqrt(0.5904) = 1.128.
+  EXPECT_NEAR(low.ucb()[0], 0.36 + std::sqrt(0.72 - 0.36 * 0.36), 1e-12);
+  EXPECT_EQ(low.ucb()[1], 1.5);
+  // Once every skill has been tried, the option changes nothing.
+  for (SkillSelector* s : {&ours, &seed}) {
+    s->update(1, 3.0);
+    EXPECT_NE(ours.ucb()[2], seed.ucb()[2]);  // Shaking B is still untried.
+    s->update(2, 0.3);
+  }
+  EXPECT_EQ(ours.ucb(), seed.ucb());
+  EXPECT_EQ(ours.probabilities(), seed.probabilities());
+}
+
+TEST(SkillSelection, ExploreUntriedFindsTheBestSkillWhereTheSeedsLearnerDoesNot) {
+  // Tipping's score 1.6 lies above an untried skill's prior UCB 1.5 and shaking A's is 3.0 (as
+  // tipping and shaking A on free-flowing material, bench flow (b)): one selection per trial, and
+  // after 6 trials is shaking A preferred?
+  const double true_mean[] = {1.6, 3.0, 0.3};
+  const auto foundFraction = [&](bool explore) {
+    int found = 0;
+    for (int seed = 0; seed < 40; ++seed) {
+      SkillSelector s = SkillSelector::flowControl(flowControlSelectionOptions(explore));
+      RandomStream choose(5000 + seed), noise(6000 + seed);
+      for (int t = 0; t < 6; ++t) {
+        const std::size_t i = s.select(choose);
+        s.update(i, true_mean[i] * (1.0 + 0.05 * noise.normal()));
+      }
+      const std::vector<double> p = s.probabilities();
+      found += std::max_element(p.begin(), p.end()) - p.begin() == 1;
+    }
+    return found / 40.0;
+  };
+  EXPECT_GT(foundFraction(true), 0.8);
+  EXPECT_LT(foundFraction(false), 0.3);
+}
+
 TEST(SkillSelection, JsonRoundTripIsExact) {
   SkillSelectionOptions options;
   options.alpha = 0.3;
@@ -163,6 +221,7 @@ TEST(SkillSelection, JsonRoundTripIsExact) {
   EXPECT_EQ(back.options().temperature, 0.07);
   EXPECT_EQ(back.options().ucb_weight, 1.5);
   EXPECT_EQ(back.options().initial_std, 0.75);
+  EXPECT_FALSE(back.options().explore_untried);
   EXPECT_EQ(back.probabilities(), s.probabilities());
   EXPECT_EQ(back.toJson(), json);
 
@@ -174,6 +233,14 @@ TEST(SkillSelection, JsonRoundTripIsExact) {
   EXPECT_EQ(spaced.names(), (std::vector<std::string>{"ab", "\xF0\x9F\x98\x80"}));
   EXPECT_EQ(spaced.means(), (std::vector<double>{1.0, -5.0}));
   EXPECT_EQ(spaced.updateCounts(), (std::vector<long>{0, 3}));
+  EXPECT_FALSE(spaced.options().explore_untried);  // Written before the option: the seed's learner.
+
+  // decant's flow-control selector keeps its option through a round trip.
+  SkillSelector ours = SkillSelector::flowControl();
+  ours.update(0, 1.7);
+  const SkillSelector ours_back = SkillSelector::fromJson(ours.toJson());
+  EXPECT_TRUE(ours_back.options().explore_untried);
+  EXPECT_EQ(ours_back.ucb(), ours.ucb());
 }
 
 TEST(SkillSelection, MalformedJsonIsRefusedByName) {
@@ -201,6 +268,9 @@ TEST(SkillSelection, MalformedJsonIsRefusedByName) {
   EXPECT_NE(errorOf(replaced("\"alpha\":0.4", "\"alpha\":1.5")).find("alpha"), std::string::npos);
   EXPECT_NE(errorOf(replaced("\"update_counts\":[0,", "\"update_counts\":[0.5,")).find("update_counts"), std::string::npos);
   EXPECT_NE(errorOf(replaced("\"version\":1", "\"version\":2")).find("version"), std::string::npos);
+  EXPECT_NE(errorOf(replaced("\"temperature\":0.1", "\"temperature\":0.1,\"explore_untried\":1"))
+                .find("field 'explore_untried' must be a boolean"),
+            std::string::npos);
   EXPECT_NE(errorOf(replaced("\"shaking_a\"", "\"tipping\"")).find("twice"), std::string::npos);
   EXPECT_NE(errorOf(replaced("0.5,0.5]", "0.5,1e999]")).find("out of the range of a double"), std::string::npos);
   EXPECT_NE(errorOf(replaced("0.5,0.5]", "0.5,.5]")).find("expected a value"), std::string::npos);

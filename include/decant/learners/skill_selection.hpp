@@ -4,6 +4,14 @@
 // and E[s^2] of each skill's score updated by an exponential moving average. The state is small
 // and is persisted per (container, material) situation in the experience store
 // (ExperienceStore::saveState under skillSelectionKey(container, material), as toJson()).
+//
+// Beyond the seed (decant), option explore_untried: a skill never updated counts as at least as
+// good as the best updated one. The seed's priors are in the score's units (100 x receiver
+// fraction / s), optimistic against a jammed pour's scores (0.02-0.3) but below a free-flowing
+// tipping pour's (1.3-1.6); there the seed's learner keeps tipping for good and never learns that
+// shaking A pours faster (docs/skills.md "Skill selection"). With the option an untried skill keeps
+// a fair chance whatever the scale of the scores; once every skill has been tried it changes
+// nothing.
 
 #include "decant/core/random.hpp"
 
@@ -30,7 +38,13 @@ struct SkillSelectionOptions {
   double alpha = kSkillSelectionAlpha;            ///< EMA rate in (0, 1]: m <- (1 - alpha) m + alpha s.
   double ucb_weight = kSkillSelectionUcbWeight;   ///< UCB = mu + ucb_weight * sigma (finite).
   double temperature = kSkillSelectionTemperature;///< Softmax temperature (> 0).
+  /// Beyond the seed: a skill without updates has UCB max(its own, the best updated skill's).
+  bool explore_untried = false;
 };
+
+/// Flow control's options: REFERENCE §2's with alpha 0.4, and explore_untried as given (decant's
+/// flow control turns it on; off is the seed's learner exactly).
+SkillSelectionOptions flowControlSelectionOptions(bool explore_untried = true);
 
 /// Chooses among discrete options (skills) by softmax over UCB and learns their scores online.
 class SkillSelector {
@@ -38,9 +52,9 @@ public:
   /// Skills with unique non-empty names and initial mean scores; throws InvalidArgument naming the argument.
   SkillSelector(std::vector<std::string> names, std::vector<double> initial_means, SkillSelectionOptions options = {});
 
-  /// Flow control's skills "tipping", "shaking_a", "shaking_b" with initial means [1.0, 0.5, 0.5],
-  /// std 1.0, alpha 0.4 (REFERENCE §2; seed 001 §6, Fig. 7).
-  static SkillSelector flowControl();
+  /// Flow control's skills "tipping", "shaking_a", "shaking_b" with initial means [1.0, 0.5, 0.5]
+  /// (REFERENCE §2; seed 001 §6, Fig. 7) and flow control's options (std 1.0, alpha 0.4).
+  static SkillSelector flowControl(const SkillSelectionOptions& options = flowControlSelectionOptions());
 
   /// Number of skills.
   std::size_t size() const noexcept { return names_.size(); }
@@ -59,7 +73,8 @@ public:
   const std::vector<long>& updateCounts() const noexcept { return counts_; }
   /// sigma_i = sqrt(max(0, E[s^2]_i - mu_i^2)).
   std::vector<double> stddevs() const;
-  /// UCB_i = mu_i + ucb_weight * sigma_i.
+  /// UCB_i = mu_i + ucb_weight * sigma_i; with explore_untried, a skill without updates has at
+  /// least the largest UCB of the updated ones.
   std::vector<double> ucb() const;
   /// Selection probabilities softmax(UCB / temperature) (computed stably; they sum to 1).
   std::vector<double> probabilities() const;
@@ -71,7 +86,8 @@ public:
   void update(std::size_t index, double score);
 
   /// The whole state (names, options, means, second moments, counts) as one JSON object;
-  /// numbers have 17 significant digits, so fromJson(toJson()) is exact.
+  /// numbers have 17 significant digits, so fromJson(toJson()) is exact. A state without
+  /// "explore_untried" (written before the option) reads as false, the learner that wrote it.
   std::string toJson() const;
   /// A selector from toJson() text; throws Error naming what is malformed or missing.
   static SkillSelector fromJson(const std::string& json);
