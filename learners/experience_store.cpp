@@ -474,7 +474,6 @@ std::string toJsonLine(const Experience& e) {
   return line;
 }
 
-
 Eigen::VectorXd vectorField(const JsonValue& o, const char* key) {
   const std::vector<double> numbers = jsonNumbers(*jsonField(o, key, JsonValue::Kind::Array), key);
   return Eigen::Map<const Eigen::VectorXd>(numbers.data(), static_cast<Eigen::Index>(numbers.size()));

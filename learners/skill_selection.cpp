@@ -168,11 +168,11 @@ SkillSelector SkillSelector::fromJson(const std::string& json) {
   SkillSelector s;
   try {
     const JsonValue root = parseJson(json);
-    if (root.kind != JsonValue::Kind::Object) fail(std::string("the state must be an object, not ") + jsonKindName(root.kind));
+    if (root.kind != JsonValue::Kind::Object) throw Error(std::string("the state must be an object, not ") + jsonKindName(root.kind));
     const auto number = [&root](const char* key) { return jsonField(root, key, JsonValue::Kind::Number)->number; };
     const auto numbers = [&root](const char* key) { return jsonNumbers(*jsonField(root, key, JsonValue::Kind::Array), key); };
     const double version = number("version");
-    if (version != kJsonVersion) fail("unsupported \"version\" " + std::to_string(version));
+    if (version != kJsonVersion) throw Error("unsupported \"version\" " + std::to_string(version));
     const JsonValue& names = *jsonField(root, "names", JsonValue::Kind::Array);
     for (std::size_t i = 0; i < names.items.size(); ++i) {
       if (names.items[i].kind != JsonValue::Kind::String) throw Error("field 'names[" + std::to_string(i) + "]' must be a string");
@@ -191,12 +191,8 @@ SkillSelector SkillSelector::fromJson(const std::string& json) {
     const JsonValue* explore = jsonField(root, "explore_untried", JsonValue::Kind::Bool, false);
     s.options_.explore_untried = explore && explore->boolean;
     s.validate();
-  } catch (const InvalidArgument& e) {
+  } catch (const Error& e) {  // InvalidArgument from validate() included.
     fail(e.what());
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    if (what.rfind("skill selection JSON: ", 0) == 0) throw;
-    fail(what);
   }
   return s;
 }

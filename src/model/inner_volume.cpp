@@ -27,7 +27,6 @@ constexpr int kOnsetScan = 64;
 /// Mouths with at most this many points are handled without heap allocation.
 constexpr std::size_t kMouthBuffer = 128;
 
-
 bool insidePolygon(const std::vector<Eigen::Vector2d>& polygon, double x, double y) {
   bool inside = false;
   for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {

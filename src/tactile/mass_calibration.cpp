@@ -169,29 +169,18 @@ std::string toJsonLine(const CalibrationLift& lift) {
 
 namespace {
 
-/// The finite number `value`, called `name` in messages.
-double finiteNumber(const JsonValue& value, const std::string& name) {
-  if (value.kind != JsonValue::Kind::Number)
-    throw Error("field '" + name + "' must be " + jsonKindName(JsonValue::Kind::Number) + ", not " +
-                jsonKindName(value.kind));
-  if (!std::isfinite(value.number)) throw Error("field '" + name + "' is not finite");
-  return value.number;
-}
-
-/// Three finite numbers from the array `value`.
-Vec3 finiteVec3(const JsonValue& value, const std::string& name) {
+/// Three numbers from the array `value`, called `name` in messages (parseJson admits only finite ones).
+Vec3 vec3(const JsonValue& value, const std::string& name) {
   const std::vector<double> v = jsonNumbers(value, name, 3);
-  for (std::size_t k = 0; k < 3; ++k)
-    if (!std::isfinite(v[k])) throw Error("field '" + name + "[" + std::to_string(k) + "]' is not finite");
   return Vec3(v[0], v[1], v[2]);
 }
 
-/// The three rows of three finite numbers of the member `key`.
-std::array<Vec3, 3> finiteRows(const JsonValue& object, const char* key) {
+/// The three rows of three numbers of the member `key`.
+std::array<Vec3, 3> rows3(const JsonValue& object, const char* key) {
   const JsonValue& value = *jsonField(object, key, JsonValue::Kind::Array);
   if (value.items.size() != 3) throw Error(std::string("field '") + key + "' must be an array of 3 arrays of 3");
   std::array<Vec3, 3> rows;
-  for (std::size_t r = 0; r < 3; ++r) rows[r] = finiteVec3(value.items[r], std::string(key) + "[" + std::to_string(r) + "]");
+  for (std::size_t r = 0; r < 3; ++r) rows[r] = vec3(value.items[r], std::string(key) + "[" + std::to_string(r) + "]");
   return rows;
 }
 
@@ -202,15 +191,15 @@ CalibrationLift parseLift(const JsonValue& root) {
     if (f.first != "known_mass_kg" && f.first != "raw_mass_kg" && f.first != "forces_n" &&
         f.first != "contact_angles_rad" && f.first != "hand_to_world")
       throw Error("unknown field '" + f.first + "'");
-  CalibrationLift lift(finiteNumber(*jsonField(root, "known_mass_kg", JsonValue::Kind::Number), "known_mass_kg"),
-                       finiteNumber(*jsonField(root, "raw_mass_kg", JsonValue::Kind::Number), "raw_mass_kg"));
+  CalibrationLift lift(jsonField(root, "known_mass_kg", JsonValue::Kind::Number)->number,
+                       jsonField(root, "raw_mass_kg", JsonValue::Kind::Number)->number);
   if (!(lift.known_mass > 0.0)) throw Error("field 'known_mass_kg' must be positive");
   if (root.find("forces_n") || root.find("contact_angles_rad") || root.find("hand_to_world")) {
     HoldForces h;
-    h.force = finiteRows(root, "forces_n");
-    const Vec3 angles = finiteVec3(*jsonField(root, "contact_angles_rad", JsonValue::Kind::Array), "contact_angles_rad");
+    h.force = rows3(root, "forces_n");
+    const Vec3 angles = vec3(*jsonField(root, "contact_angles_rad", JsonValue::Kind::Array), "contact_angles_rad");
     for (int i = 0; i < kHandFingers; ++i) h.contact_angle[static_cast<std::size_t>(i)] = angles[i];
-    const std::array<Vec3, 3> rows = finiteRows(root, "hand_to_world");
+    const std::array<Vec3, 3> rows = rows3(root, "hand_to_world");
     for (int r = 0; r < 3; ++r) h.hand_to_world.row(r) = rows[static_cast<std::size_t>(r)].transpose();
     if (!isRotation(h.hand_to_world)) throw Error("field 'hand_to_world' is not a rotation");
     lift.forces = h;
