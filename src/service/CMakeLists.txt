@@ -36,6 +36,8 @@ install(FILES ${proto_file} DESTINATION ${CMAKE_INSTALL_DATADIR}/decant/proto/de
 
 decant_layer(service
   SOURCES
+    client_text.cpp
+    message_walk.cpp
     model_catalog.cpp
     request_decoder.cpp
     response_encoder.cpp

@@ -1,6 +1,7 @@
 #include "decant/service/model_catalog.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/service/client_text.hpp"
 
 #include <utility>
 
@@ -24,7 +25,7 @@ const typename Map::mapped_type& lookup(const Map& map, const std::string& name,
   const auto it = map.find(name);
   if (it == map.end())
     throw InvalidArgument(printableText(field),
-                          std::string("unknown ") + kind + " '" + printableText(name) + "'; known: " + joinedKeys(map));
+                          std::string("unknown ") + kind + " '" + quotedText(name) + "'; known: " + joinedKeys(map));
   return it->second;
 }
 
@@ -37,23 +38,6 @@ std::vector<std::string> keys(const Map& map) {
 }
 
 }  // namespace
-
-std::string printableText(const std::string& text) {
-  static const char* const kHex = "0123456789abcdef";
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20 && byte < 0x7f) {
-      out += c;
-    } else {
-      out += "\\x";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 0xf];
-    }
-  }
-  return out;
-}
 
 ModelCatalog::ModelCatalog(const std::string& model_dir) : library_(model_dir) {
   for (const std::string& name : library_.robotNames())

@@ -19,6 +19,7 @@
 #include "decant/planners/pour_planner.hpp"
 #include "decant/planners/regrasp_planner.hpp"
 #include "decant/planners/spreading_planner.hpp"
+#include "decant/service/client_text.hpp"
 #include "decant/service/request_decoder.hpp"
 #include "decant/service/response_encoder.hpp"
 
@@ -37,6 +38,28 @@ using service_detail::ContextPool;
 
 /// The version the Health call reports.
 constexpr const char* kVersion = "0.1.0";
+
+/// Which deadline a planning deadline is: the query's own (its budget or the server's default) or
+/// the share of the client's gRPC deadline.
+enum class DeadlineBound { Query, Client };
+
+/// A request the decoder refused: carried out of the call's body as its status. Only these become
+/// INVALID_ARGUMENT; an InvalidArgument from anywhere else (a planner refusing what the decoder
+/// let through) is a decoder bug and answered INTERNAL, so that no refusal names a field that is
+/// not the request's.
+struct Refusal {
+  std::string message;  ///< "argument 'FIELD.PATH': REASON".
+};
+
+/// `decode()`'s query, or a Refusal for what it refused.
+template <class Decode>
+auto decoded(Decode&& decode) {
+  try {
+    return decode();
+  } catch (const InvalidArgument& e) {
+    throw Refusal{e.what()};
+  }
+}
 
 Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
@@ -69,8 +92,11 @@ struct PlanningEngine::Impl {
     grpc::Status status;
     try {
       status = body();
+    } catch (const Refusal& e) {
+      status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, e.message);
     } catch (const InvalidArgument& e) {
-      status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, e.what());
+      status = grpc::Status(grpc::StatusCode::INTERNAL,
+                            std::string(method) + ": a planner refused a request the decoder accepted: " + e.what());
     } catch (const Error& e) {
       status = grpc::Status(grpc::StatusCode::INTERNAL, e.what());
     } catch (const std::bad_alloc&) {
@@ -82,30 +108,43 @@ struct PlanningEngine::Impl {
     }
     in_flight.fetch_sub(1);
     stats.record(method, 1e3 * watch.seconds(), !status.ok());
+    if (status.error_message().size() > kMaxStatusMessageBytes)
+      status = grpc::Status(status.error_code(), boundedMessage(status.error_message()));
     return status;
   }
 
   /// The planning deadline: the request's budget (or the default), and at most kDeadlinePlanningShare
-  /// of the time left before the client's deadline.
-  Clock::time_point planningDeadline(const QueryOptions& options, const CallControl& control) const {
+  /// of the time left before the client's deadline; `bound` says which of the two it is.
+  Clock::time_point planningDeadline(const QueryOptions& options, const CallControl& control,
+                                     DeadlineBound& bound) const {
     const Clock::time_point now = Clock::now();
     Clock::time_point deadline = now + seconds(options.deadline_seconds.value_or(limits.default_deadline_seconds));
+    bound = DeadlineBound::Query;
     if (control.deadline) {
       const auto left = std::max(Clock::duration::zero(), *control.deadline - now);
-      deadline = std::min(deadline, now + std::chrono::duration_cast<Clock::duration>(left * kDeadlinePlanningShare));
+      const Clock::time_point share = now + std::chrono::duration_cast<Clock::duration>(left * kDeadlinePlanningShare);
+      if (share < deadline) deadline = share, bound = DeadlineBound::Client;
     }
     return deadline;
   }
 
-  /// Waits for a planning slot until `deadline`; the status says why none came.
-  grpc::Status admit(AdmissionQueue::Slot& slot, Clock::time_point deadline, const CallControl& control) {
+  /// Waits for a planning slot until `deadline`; the status says why none came: CANCELLED,
+  /// DEADLINE_EXCEEDED when the client's own gRPC deadline is what passed, else UNAVAILABLE (the
+  /// request's budget, or the server's default deadline, ran out in the queue: retry later).
+  grpc::Status admit(AdmissionQueue::Slot& slot, Clock::time_point deadline, DeadlineBound bound,
+                     const CallControl& control) {
     slot = queue.acquire(deadline, control.cancel);
     if (slot) return grpc::Status::OK;
     if (control.cancel != nullptr && control.cancel->load())
       return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled while waiting for a planning slot");
-    return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                        "the deadline passed while waiting for a planning slot (" + std::to_string(queue.slots()) +
-                            " busy, " + std::to_string(queue.waiting()) + " waiting)");
+    const std::string queue_state =
+        " (" + std::to_string(queue.slots()) + " slots busy, " + std::to_string(queue.waiting()) + " waiting)";
+    if (bound == DeadlineBound::Client)
+      return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                          "the call's deadline passed while it waited for a planning slot" + queue_state);
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        "no planning slot came free before the query's deadline" + queue_state +
+                            "; retry later, or with a longer budget.deadline_seconds");
   }
 
   /// The termination of a plan started now: the deadline, the client's cancellation, and the
@@ -124,7 +163,7 @@ struct PlanningEngine::Impl {
   template <class PlannerType, class Decode, class Encode>
   grpc::Status plan(const char* method, const CallControl& control, Decode&& decode, Encode&& encode) {
     return call(method, [&] {
-      auto query = decode();
+      auto query = decoded(decode);
       auto& request = query.request;
       const QueryOptions& options = query.options;
       if (options.max_evaluations) request.parameters.stack.max_evaluations = *options.max_evaluations;
@@ -132,9 +171,10 @@ struct PlanningEngine::Impl {
       request.stack.use_store = options.use_store && store != nullptr;
       request.stack.polish = options.polish;
       request.store = options.use_store ? store.get() : nullptr;
-      const Clock::time_point deadline = planningDeadline(options, control);
+      DeadlineBound bound;
+      const Clock::time_point deadline = planningDeadline(options, control, bound);
       AdmissionQueue::Slot slot;
-      if (grpc::Status s = admit(slot, deadline, control); !s.ok()) return s;
+      if (grpc::Status s = admit(slot, deadline, bound, control); !s.ok()) return s;
       auto context = contexts.borrow(request.situation.robot, query.model);
       encode(PlannerType(*context).solve(request, termination(deadline, control)), query);
       return grpc::Status::OK;
@@ -182,12 +222,13 @@ grpc::Status PlanningEngine::planRegrasp(const v1::PlanRegraspRequest& request, 
 grpc::Status PlanningEngine::planSpreading(const v1::PlanSpreadingRequest& request,
                                            v1::PlanSpreadingResponse* response, const CallControl& control) {
   return impl_->call("PlanSpreading", [&] {
-    const SpreadingQuery query = impl_->decoder.spreading(request);
+    const SpreadingQuery query = decoded([&] { return impl_->decoder.spreading(request); });
     // Geometry, not optimization, but fine parameters make it seconds of work: it takes a
     // planning slot like the other planners and stops at the same deadline or cancellation.
-    const Clock::time_point deadline = impl_->planningDeadline(query.options, control);
+    DeadlineBound bound;
+    const Clock::time_point deadline = impl_->planningDeadline(query.options, control, bound);
     AdmissionQueue::Slot slot;
-    if (grpc::Status s = impl_->admit(slot, deadline, control); !s.ok()) return s;
+    if (grpc::Status s = impl_->admit(slot, deadline, bound, control); !s.ok()) return s;
     encodeSpreadingPlan(SpreadingPlanner().solve(query.request, impl_->termination(deadline, control)), response);
     return grpc::Status::OK;
   });
@@ -200,7 +241,7 @@ grpc::Status PlanningEngine::reportOutcome(const v1::ReportOutcomeRequest& reque
       return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "this server runs without an experience store");
     // The decoder has described the problem from the reported situation and checked the
     // parameters against its box: storing needs no workspace, so no planning slot either.
-    const OutcomeQuery query = impl_->decoder.outcome(request);
+    const OutcomeQuery query = decoded([&] { return impl_->decoder.outcome(request); });
     ExperienceStore& store = *impl_->store;
     const std::int64_t id =
         query.success ? reportSuccess(store, query.description, query.parameters, query.score, query.robot)
@@ -261,12 +302,13 @@ grpc::Status PlanningEngine::simulatePour(const v1::SimulatePourRequest& request
   return impl_->call("SimulatePour", [&] {
     if (impl_->simulator == nullptr)
       return grpc::Status(grpc::StatusCode::UNIMPLEMENTED, "this server runs without a pour simulator");
-    const PourSimulationQuery query = impl_->decoder.simulation(request);
+    const PourSimulationQuery query = decoded([&] { return impl_->decoder.simulation(request); });
     // The whole procedure may plan for a while: it waits for a slot as long as the client allows.
     const Clock::time_point deadline =
         control.deadline ? *control.deadline : Clock::now() + seconds(impl_->limits.max_deadline_seconds);
+    const DeadlineBound bound = control.deadline ? DeadlineBound::Client : DeadlineBound::Query;
     AdmissionQueue::Slot slot;
-    if (grpc::Status s = impl_->admit(slot, deadline, control); !s.ok()) return s;
+    if (grpc::Status s = impl_->admit(slot, deadline, bound, control); !s.ok()) return s;
     auto context = impl_->contexts.borrow(query.situation.situation.robot, query.situation.model);
     ExperienceStore* store = query.use_store ? impl_->store.get() : nullptr;
     return impl_->simulator->simulate(query, *context, store, control, emit);

@@ -1,10 +1,14 @@
 #include "decant/service/request_decoder.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/model/inner_volume.hpp"
 #include "decant/model/model_error.hpp"
 #include "decant/core/units.hpp"
 #include "decant/kinematics/situation_kinematics.hpp"
 #include "decant/planners/parameter_table.hpp"
+#include "decant/service/client_text.hpp"
+
+#include "message_walk.hpp"
 
 #include <Eigen/Geometry>
 
@@ -23,6 +27,9 @@
 namespace decant {
 namespace {
 
+/// |ReportOutcome.score| at most: planners' scores are of order one (penalties included); a
+/// larger one is no score a planner gave.
+constexpr double kMaxOutcomeScore = 1e6;
 /// Tolerance of a quaternion's norm (planning.proto, Quaternion).
 constexpr double kQuaternionTolerance = 1e-6;
 /// Slack of joint limits and the gripper range for values that went through a float round trip.
@@ -67,9 +74,17 @@ std::string number(double value) {
   return out.str();
 }
 
-/// Every refusal: client text in the field or the reason is made printable (printableText).
+/// The longest field path a refusal names, and the longest reason [bytes]: together with the
+/// "argument '...': " frame they stay within kMaxStatusMessageBytes.
+constexpr std::size_t kMaxFieldBytes = 256;
+constexpr std::size_t kMaxReasonBytes = kMaxStatusMessageBytes - kMaxFieldBytes - 32;
+
+/// Every refusal: client text in the field or the reason is made printable (printableText), and
+/// both are bounded, so that the message fits a gRPC status whatever the client sent. Client text
+/// is quoted with quotedText() where it is built into a message.
 [[noreturn]] void fail(const std::string& field, const std::string& reason) {
-  throw InvalidArgument(printableText(field), printableText(reason));
+  throw InvalidArgument(boundedMessage(printableText(field), kMaxFieldBytes),
+                        boundedMessage(printableText(reason), kMaxReasonBytes));
 }
 
 void check(bool condition, const std::string& field, const std::string& reason) {
@@ -236,7 +251,7 @@ void applyParameters(const google::protobuf::Map<std::string, double>& map, cons
     // Not a structured binding: clang 14 (the fuzz build) cannot capture one in the lambda below.
     const std::string& name = entry.first;
     const double value = entry.second;
-    const std::string entry_field = field + "[\"" + name + "\"]";
+    const std::string entry_field = field + "[\"" + quotedText(name) + "\"]";
     const auto it = std::find_if(table.begin(), table.end(), [&](const auto& p) { return p.name == name; });
     if (it == table.end()) {
       std::vector<std::string> known;
@@ -298,7 +313,7 @@ void checkOpening(double opening, const KinematicModel& model, const std::string
 /// executionStageFromString(), whose error quotes the name as it is: a name that is not printable
 /// is refused here (it is no stage's name either).
 ExecutionStage stageNamed(const std::string& name) {
-  check(printableText(name) == name, "stage", "unknown execution stage '" + name + "'");
+  check(printableText(name) == name, "stage", "unknown execution stage '" + quotedText(name) + "'");
   return executionStageFromString(name);
 }
 
@@ -441,7 +456,7 @@ public:
       out.scene = &scene;
       if (!m.robot().empty())
         check(m.robot() == scene.robot, join(path, "robot"),
-              "must be the scene's robot '" + scene.robot + "' (or empty), got '" + m.robot() + "'");
+              "must be the scene's robot '" + scene.robot + "' (or empty), got '" + quotedText(m.robot()) + "'");
       out.model = catalog_.robot(scene.robot, join(path, "scene"));
       s = sceneSituation(scene, *out.model, join(path, "scene"));
     } else {
@@ -465,14 +480,15 @@ public:
     if (m.has_receiver_pose())
       s.receiver_pose = decodePose(m.receiver_pose(), join(path, "receiver_pose"), limits_.max_coordinate);
     check(s.source.graspable.has_value(), join(path, "source"),
-          "container '" + s.source.name + "' has no graspable part");
-    check(s.source.mouth.size() >= 3, join(path, "source"), "container '" + s.source.name + "' has no mouth polygon");
+          "container '" + quotedText(s.source.name) + "' has no graspable part");
+    check(s.source.mouth.size() >= 3, join(path, "source"),
+          "container '" + quotedText(s.source.name) + "' has no mouth polygon");
     check(s.receiver.mouth.size() >= 3, join(path, "receiver"),
-          "container '" + s.receiver.name + "' has no mouth polygon");
+          "container '" + quotedText(s.receiver.name) + "' has no mouth polygon");
     if (m.has_table()) {
       const std::string table = join(path, "table");
       check(m.table().name().empty() || m.table().name() == "table", table + ".name",
-            "must be 'table' or empty, got '" + m.table().name().substr(0, 64) + "'");
+            "must be 'table' or empty, got '" + quotedText(m.table().name()) + "'");
       s.table = sceneObject(m.table(), table, max_size);
       s.table.name = "table";
     }
@@ -489,7 +505,7 @@ public:
       check(!name.empty(), field + ".name", "must not be empty");
       for (const char* reserved : kReservedNames)
         check(name != reserved, field + ".name", std::string("'") + reserved + "' is reserved");
-      check(names.insert(name).second, field + ".name", "duplicate obstacle name '" + name + "'");
+      check(names.insert(name).second, field + ".name", "duplicate obstacle name '" + quotedText(name) + "'");
       s.obstacles.push_back(sceneObject(m.obstacles(i), field, max_size));
     }
     if (m.has_source_in_tool())
@@ -537,9 +553,9 @@ private:
           checkText(name, field, limits_.max_text_bytes);
           const auto& arm = model.jointNames();
           const auto it = std::find(arm.begin(), arm.end(), name);
-          check(it != arm.end(), field, "unknown joint '" + name + "'; arm joints: " + joined(arm));
+          check(it != arm.end(), field, "unknown joint '" + quotedText(name) + "'; arm joints: " + joined(arm));
           const auto v = static_cast<std::size_t>(it - arm.begin());
-          check(!seen[v], field, "duplicate joint '" + name + "'");
+          check(!seen[v], field, "duplicate joint '" + quotedText(name) + "'");
           seen[v] = true;
           variable[static_cast<std::size_t>(i)] = static_cast<int>(v);
         }
@@ -578,7 +594,7 @@ private:
           return parseContainer(m.yaml(), path + " (inline)");
         } catch (const ModelError& e) {
           std::string where = e.line() > 0 ? "line " + std::to_string(e.line()) : std::string();
-          if (!e.field().empty()) where += (where.empty() ? "" : ", ") + std::string("field '") + e.field() + "'";
+          if (!e.field().empty()) where += (where.empty() ? "" : ", ") + std::string("field '") + quotedText(e.field()) + "'";
           fail(field, (where.empty() ? std::string() : where + ": ") + e.reason());
         } catch (const InvalidArgument& e) {
           fail(field, reasonOf(e));
@@ -607,7 +623,7 @@ private:
       checkText(shape.name(), field + ".name", limits_.max_text_bytes);
       CollisionShape c;
       c.name = shape.name().empty() ? "shape" + std::to_string(i) : shape.name();
-      check(names.insert(c.name).second, field + ".name", "duplicate shape name '" + c.name + "'");
+      check(names.insert(c.name).second, field + ".name", "duplicate shape name '" + quotedText(c.name) + "'");
       check(shape.has_shape(), field + ".shape", "is required");
       c.shape = decodeShape(shape.shape(), field + ".shape", max_size);
       c.origin = decodePose(shape.origin(), field + ".origin", limits_.max_coordinate);
@@ -642,6 +658,7 @@ PlanQuery<Request> RequestDecoder::planQuery(const v1::Situation& message, const
 }
 
 GraspQuery RequestDecoder::grasp(const v1::PlanGraspRequest& request) const {
+  service_detail::requireWellFormed(request, limits_);
   GraspQuery query = planQuery<GraspRequest>(request.situation(), request.options(), {}, "grasp planning", false);
   GraspParameters& k = query.request.parameters;
   applyParameters(request.options().parameters(), "options", capped(graspParameterTable(), limits_), limits_, k);
@@ -650,6 +667,7 @@ GraspQuery RequestDecoder::grasp(const v1::PlanGraspRequest& request) const {
 }
 
 PourQuery RequestDecoder::pour(const v1::PlanPourLocationRequest& request) const {
+  service_detail::requireWellFormed(request, limits_);
   PourQuery query = planQuery<PourRequest>(request.situation(), request.options(), {}, "pouring-location", true);
   PourParameters& k = query.request.parameters;
   applyParameters(request.options().parameters(), "options", capped(pourParameterTable(), limits_), limits_, k);
@@ -658,6 +676,7 @@ PourQuery RequestDecoder::pour(const v1::PlanPourLocationRequest& request) const
 }
 
 PathQuery RequestDecoder::path(const v1::PlanPathRequest& request, const std::string& path) const {
+  if (path.empty()) service_detail::requireWellFormed(request, limits_);  // else its outer request was
   PathQuery query = planQuery<PathRequest>(request.situation(), request.options(), path, "path", std::nullopt);
   const KinematicModel& model = *query.model;
   PathRequest& r = query.request;
@@ -703,7 +722,7 @@ PathQuery RequestDecoder::path(const v1::PlanPathRequest& request, const std::st
       check(!name->empty(), field + suffix, "must name a body");
       checkText(*name, field + suffix, limits_.max_text_bytes);
       check(knownBody(r.situation, model, *name), field + suffix,
-            "names '" + *name + "', neither a robot link nor an object of the situation (table, source, receiver, " +
+            "names '" + quotedText(*name) + "', neither a robot link nor an object of the situation (table, source, receiver, " +
                 "an obstacle)");
     }
     r.allowed_contacts.emplace_back(pair.body_a(), pair.body_b());
@@ -713,6 +732,7 @@ PathQuery RequestDecoder::path(const v1::PlanPathRequest& request, const std::st
 }
 
 RegraspQuery RequestDecoder::regrasp(const v1::PlanRegraspRequest& request) const {
+  service_detail::requireWellFormed(request, limits_);
   RegraspQuery query = planQuery<RegraspRequest>(request.situation(), request.options(), {}, "re-grasp", true);
   applyParameters(request.options().parameters(), "options", capped(regraspParameterTable(), limits_), limits_,
                   query.request.parameters);
@@ -720,12 +740,15 @@ RegraspQuery RequestDecoder::regrasp(const v1::PlanRegraspRequest& request) cons
 }
 
 SpreadingQuery RequestDecoder::spreading(const v1::PlanSpreadingRequest& request) const {
+  service_detail::requireWellFormed(request, limits_);
   SpreadingQuery query;
   SpreadingRequest& r = query.request;
   // The named parameters and the budget's deadline apply; the rest must be valid all the same.
   query.options = decodeOptions(request.options(), "options", limits_);
   applyParameters(request.options().parameters(), "options", spreadingParameterTable(), limits_, r.parameters);
   if (request.polygon_size() > 0) {
+    // A polygon is planned alone: a situation beside it would be ignored, so it is refused.
+    check(!request.has_situation(), "situation", "must not be set together with a polygon (give one or the other)");
     r.polygon = decodePolygon(request.polygon(), limits_);
     checkSpreadingExtent(r.polygon, r.parameters, "polygon");
     return query;
@@ -742,12 +765,13 @@ SpreadingQuery RequestDecoder::spreading(const v1::PlanSpreadingRequest& request
 }
 
 OutcomeQuery RequestDecoder::outcome(const v1::ReportOutcomeRequest& request) const {
+  service_detail::requireWellFormed(request, limits_);
   OutcomeQuery query;
   checkText(request.planner(), "planner", limits_.max_text_bytes);
   query.planner = request.planner();
   const bool path_planner = query.planner == "path";
   check(query.planner == "grasp" || query.planner == "pour" || query.planner == "regrasp" || path_planner, "planner",
-        "must be one of grasp, pour, regrasp, path; got '" + query.planner + "'");
+        "must be one of grasp, pour, regrasp, path; got '" + quotedText(query.planner) + "'");
   checkText(request.stage(), "stage", limits_.max_text_bytes);
   checkText(request.reason(), "reason", limits_.max_text_bytes);
   DecodedSituation decoded = situation(request.situation(), "situation");
@@ -764,17 +788,20 @@ OutcomeQuery RequestDecoder::outcome(const v1::ReportOutcomeRequest& request) co
     finite(request.parameters(i), indexed("parameters", static_cast<std::size_t>(i)));
     query.parameters[i] = request.parameters(i);
   }
-  finite(request.score(), "score");
+  inRange(request.score(), closedRange(-kMaxOutcomeScore, kMaxOutcomeScore), "score");
   query.score = request.score();
   query.success = request.success();
   query.reason = request.reason();
   query.robot = s.robot;
+  // The stage is checked whenever it is given; a failure needs one and it must blame `planner`.
+  if (!request.stage().empty() || !query.success) query.stage = stageNamed(request.stage());
   if (!query.success) {
-    query.stage = stageNamed(request.stage());
     const std::string blamed = blamedPlanner(query.stage, query.planner);
     check(blamed == query.planner, "stage",
           "a failure at stage '" + request.stage() + "' blames the " + blamed + " planner, not " + query.planner);
   }
+  check(path_planner || !request.has_path(), "path",
+        "must not be set for planner '" + query.planner + "' (only a path outcome carries its path query)");
   // The problem the plan was made for, with the planner's default constants: what the store files
   // the outcome under. It needs no collision world.
   const KinematicModel& model = *decoded.model;
@@ -783,6 +810,17 @@ OutcomeQuery RequestDecoder::outcome(const v1::ReportOutcomeRequest& request) co
     PathQuery path_query;
     if (request.path().has_situation()) {
       path_query = path(request.path(), "path");
+      // Both parts describe one plan: the same robot, the same base scene, the same arm.
+      const DecodedSituation& outer = decoded;
+      const Situation& inner = path_query.request.situation;
+      check(inner.robot == s.robot, "path.situation.robot",
+            "is robot '" + inner.robot + "', but the outcome's situation is for robot '" + s.robot + "'");
+      check(request.path().situation().scene() == request.situation().scene(), "path.situation.scene",
+            "is scene '" + quotedText(request.path().situation().scene()) + "', but the outcome's situation is scene '" +
+                quotedText(request.situation().scene()) + "' (leave path.situation unset to plan in the outcome's)");
+      check(path_query.model->dof() == outer.model->dof(), "path.situation",
+            "has " + std::to_string(path_query.model->dof()) + " joints, the outcome's situation " +
+                std::to_string(outer.model->dof()));
     } else {
       // The path was planned in the outcome's situation.
       v1::PlanPathRequest with_situation = request.path();
@@ -814,6 +852,7 @@ OutcomeQuery RequestDecoder::outcome(const v1::ReportOutcomeRequest& request) co
 }
 
 PourSimulationQuery RequestDecoder::simulation(const v1::SimulatePourRequest& request) const {
+  service_detail::requireWellFormed(request, limits_);
   PourSimulationQuery query;
   query.situation = situation(request.situation(), "situation");
   requireFree(query.situation.situation, "situation", "the pouring procedure");
@@ -843,6 +882,19 @@ PourSimulationQuery RequestDecoder::simulation(const v1::SimulatePourRequest& re
     query.target_amount = scene->target_amount;
   }
   check(query.target_amount > 0.0, "target_amount", "must be positive");
+  // The material must fit in the source (the flow model's own condition, checked here so that the
+  // refusal names the request's field). The capacity is exact on any grid (cells are scaled to the
+  // footprint's area), so the coarsest one serves.
+  try {
+    const double capacity = InnerVolume(query.situation.situation.source, InnerVolumeOptions{4}).capacity() *
+                            query.material.bulk_density;
+    check(query.fill_mass <= capacity * (1.0 + 1e-9), "fill_mass",
+          "exceeds the capacity of the source '" + quotedText(query.situation.situation.source.name) + "' (" +
+              number(capacity) + " kg of " + query.material.name + "), got " + number(query.fill_mass));
+  } catch (const InvalidArgument& e) {
+    if (e.argument() == "fill_mass") throw;
+    fail("situation.source", "has no inner volume to hold material: " + reasonOf(e));
+  }
   check(query.target_amount <= query.fill_mass, "target_amount",
         "must not exceed fill_mass (" + number(query.fill_mass) + " kg), got " + number(query.target_amount));
 

@@ -37,59 +37,6 @@ constexpr std::uint64_t kSeed = 20240707;
 
 std::chrono::system_clock::time_point deadline() { return std::chrono::system_clock::now() + std::chrono::seconds(60); }
 
-/// Sends a request of any method over the stub; SimulatePour's stream must end without an event.
-grpc::Status send(v1::PlanningService::Stub& stub, const MalformedRequest& m, int* events) {
-  grpc::ClientContext context;
-  context.set_deadline(deadline());
-  *events = 0;
-  const auto as = [&](auto* type) {
-    using T = std::remove_pointer_t<decltype(type)>;
-    const T* request = dynamic_cast<const T*>(m.request.get());
-    if (request == nullptr) throw Error("request of " + m.method + " has type " + m.request->GetTypeName());
-    return request;
-  };
-  if (m.method == "PlanGrasp") {
-    v1::PlanGraspResponse r;
-    return stub.PlanGrasp(&context, *as(static_cast<v1::PlanGraspRequest*>(nullptr)), &r);
-  }
-  if (m.method == "PlanPourLocation") {
-    v1::PlanPourLocationResponse r;
-    return stub.PlanPourLocation(&context, *as(static_cast<v1::PlanPourLocationRequest*>(nullptr)), &r);
-  }
-  if (m.method == "PlanPath") {
-    v1::PlanPathResponse r;
-    return stub.PlanPath(&context, *as(static_cast<v1::PlanPathRequest*>(nullptr)), &r);
-  }
-  if (m.method == "PlanRegrasp") {
-    v1::PlanRegraspResponse r;
-    return stub.PlanRegrasp(&context, *as(static_cast<v1::PlanRegraspRequest*>(nullptr)), &r);
-  }
-  if (m.method == "PlanSpreading") {
-    v1::PlanSpreadingResponse r;
-    return stub.PlanSpreading(&context, *as(static_cast<v1::PlanSpreadingRequest*>(nullptr)), &r);
-  }
-  if (m.method == "ReportOutcome") {
-    v1::ReportOutcomeResponse r;
-    return stub.ReportOutcome(&context, *as(static_cast<v1::ReportOutcomeRequest*>(nullptr)), &r);
-  }
-  if (m.method == "SimulatePour") {
-    auto reader = stub.SimulatePour(&context, *as(static_cast<v1::SimulatePourRequest*>(nullptr)));
-    v1::SimulatePourEvent event;
-    while (reader->Read(&event)) ++*events;
-    return reader->Finish();
-  }
-  throw Error("unknown method " + m.method);
-}
-
-/// The field an error message names: "argument 'FIELD': REASON" (empty when it does not read so).
-std::string argumentOf(const std::string& message) {
-  const std::string prefix = "argument '";
-  if (message.rfind(prefix, 0) != 0) return {};
-  const auto end = message.find("': ", prefix.size());
-  if (end == std::string::npos) return {};
-  return message.substr(prefix.size(), end - prefix.size());
-}
-
 TEST(MalformedOverGrpc, EveryMalformedRequestIsInvalidArgumentNamingItsField) {
   TempDir dir;
   const auto catalog = std::make_shared<const ModelCatalog>(DECANT_TEST_MODEL_DIR);
@@ -108,7 +55,7 @@ TEST(MalformedOverGrpc, EveryMalformedRequestIsInvalidArgumentNamingItsField) {
   int failures = 0;
   for (const MalformedRequest& m : requests) {
     int events = 0;
-    const grpc::Status status = send(*stub, m, &events);
+    const grpc::Status status = sendRequest(*stub, m.method, *m.request, deadline(), &events);
     ++by_kind[m.kind];
     ++by_method[m.method];
     const std::string argument = argumentOf(status.error_message());

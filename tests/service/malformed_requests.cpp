@@ -4,9 +4,11 @@
 
 #include "decant/core/error.hpp"
 #include "decant/core/units.hpp"
+#include "decant/model/inner_volume.hpp"
 #include "decant/service/model_catalog.hpp"
 
 #include <Eigen/Geometry>
+#include <grpcpp/grpcpp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -504,8 +506,18 @@ Base makeBase(const std::string& method, Rng& rng, unsigned needs, const Service
     b.situation = r->mutable_situation();
     buildSituation(b, rng, explicit_style, false);
     if (explicit_style || rng.chance(0.5)) r->set_material(rng.pick(models().materialNames()));
-    if (explicit_style || rng.chance(0.5)) r->set_fill_mass(rng.uniform(0.1, 0.3));
-    if (explicit_style || rng.chance(0.5)) r->set_target_amount(rng.uniform(0.01, 0.09));
+    // At most 90 % of what the source holds of the material, the target below the fill.
+    const DecodedSituation decoded = RequestDecoder(models(), limits).situation(*b.situation, "situation");
+    const std::string material = !r->material().empty() ? r->material() : decoded.scene->material;
+    const double capacity = InnerVolume(decoded.situation.source, InnerVolumeOptions{4}).capacity() *
+                            models().material(material, "material").bulk_density;
+    const double fill = std::min(rng.uniform(0.1, 0.3), 0.9 * capacity);
+    // The scene's own fill may not fit another source or material: then the request sets one.
+    const bool set_fill = explicit_style || rng.chance(0.5) || decoded.scene->fill_mass > 0.9 * capacity;
+    if (set_fill) r->set_fill_mass(fill);
+    const double held = set_fill ? fill : decoded.scene->fill_mass;
+    if (explicit_style || rng.chance(0.5) || decoded.scene->target_amount > 0.9 * held)
+      r->set_target_amount(std::min(rng.uniform(0.01, 0.09), 0.9 * held));
     r->set_known_fill(rng.chance(0.5));
     r->set_spreading(rng.chance(0.3));
     if (rng.chance(0.5)) r->set_max_flow_duration(rng.uniform(1, 120));
@@ -1496,6 +1508,80 @@ void decodeRequest(const RequestDecoder& decoder, const std::string& method, con
   else if (method == kOutcome) (void)decoder.outcome(dynamic_cast<const v1::ReportOutcomeRequest&>(m));
   else if (method == kSimulate) (void)decoder.simulation(dynamic_cast<const v1::SimulatePourRequest&>(m));
   else throw std::invalid_argument("unknown method '" + method + "'");
+}
+
+namespace {
+
+/// `request` as the concrete v1 type T; throws when it is another.
+template <typename T>
+const T& as(const Message& request, const std::string& method) {
+  const T* typed = dynamic_cast<const T*>(&request);
+  if (typed == nullptr) throw Error("request of " + method + " has type " + request.GetTypeName());
+  return *typed;
+}
+
+}  // namespace
+
+grpc::Status sendRequest(v1::PlanningService::Stub& stub, const std::string& method, const Message& request,
+                         std::chrono::system_clock::time_point deadline, int* events) {
+  grpc::ClientContext context;
+  context.set_deadline(deadline);
+  *events = 0;
+  if (method == "PlanGrasp") {
+    v1::PlanGraspResponse r;
+    return stub.PlanGrasp(&context, as<v1::PlanGraspRequest>(request, method), &r);
+  }
+  if (method == "PlanPourLocation") {
+    v1::PlanPourLocationResponse r;
+    return stub.PlanPourLocation(&context, as<v1::PlanPourLocationRequest>(request, method), &r);
+  }
+  if (method == "PlanPath") {
+    v1::PlanPathResponse r;
+    return stub.PlanPath(&context, as<v1::PlanPathRequest>(request, method), &r);
+  }
+  if (method == "PlanRegrasp") {
+    v1::PlanRegraspResponse r;
+    return stub.PlanRegrasp(&context, as<v1::PlanRegraspRequest>(request, method), &r);
+  }
+  if (method == "PlanSpreading") {
+    v1::PlanSpreadingResponse r;
+    return stub.PlanSpreading(&context, as<v1::PlanSpreadingRequest>(request, method), &r);
+  }
+  if (method == "ReportOutcome") {
+    v1::ReportOutcomeResponse r;
+    return stub.ReportOutcome(&context, as<v1::ReportOutcomeRequest>(request, method), &r);
+  }
+  if (method == "SimulatePour") {
+    auto reader = stub.SimulatePour(&context, as<v1::SimulatePourRequest>(request, method));
+    v1::SimulatePourEvent event;
+    while (reader->Read(&event)) ++*events;
+    return reader->Finish();
+  }
+  if (method == "ListContainers") {
+    v1::ListContainersResponse r;
+    return stub.ListContainers(&context, as<v1::ListContainersRequest>(request, method), &r);
+  }
+  if (method == "ListRobots") {
+    v1::ListRobotsResponse r;
+    return stub.ListRobots(&context, as<v1::ListRobotsRequest>(request, method), &r);
+  }
+  if (method == "Health") {
+    v1::HealthResponse r;
+    return stub.Health(&context, as<v1::HealthRequest>(request, method), &r);
+  }
+  if (method == "Stats") {
+    v1::StatsResponse r;
+    return stub.Stats(&context, as<v1::StatsRequest>(request, method), &r);
+  }
+  throw Error("unknown method " + method);
+}
+
+std::string argumentOf(const std::string& message) {
+  const std::string prefix = "argument '";
+  if (message.rfind(prefix, 0) != 0) return {};
+  const auto end = message.find("': ", prefix.size());
+  if (end == std::string::npos) return {};
+  return message.substr(prefix.size(), end - prefix.size());
 }
 
 }  // namespace decant

@@ -10,7 +10,12 @@
 #include "decant/service/request_decoder.hpp"
 #include "decant/service/service_config.hpp"
 
+#include "decant/v1/planning.grpc.pb.h"
+
 #include <google/protobuf/message.h>
+#include <grpcpp/support/status.h>
+
+#include <chrono>
 
 #include <cstdint>
 #include <memory>
@@ -56,5 +61,14 @@ std::vector<std::string> inlineContainerTexts();
 void decodeRequest(const RequestDecoder& decoder, const std::string& method, const google::protobuf::Message& request);
 /// decodeRequest() of a generated request.
 void decodeMalformed(const RequestDecoder& decoder, const MalformedRequest& request);
+
+/// Sends `request` (the v1 request of `method`, any of the eleven calls) over `stub` with a
+/// deadline; `events` counts SimulatePour's streamed events (0 for the other calls).
+grpc::Status sendRequest(v1::PlanningService::Stub& stub, const std::string& method,
+                         const google::protobuf::Message& request, std::chrono::system_clock::time_point deadline,
+                         int* events);
+
+/// The field a refusal names: "argument 'FIELD': REASON" gives FIELD (empty when it does not read so).
+std::string argumentOf(const std::string& message);
 
 }  // namespace decant

@@ -577,7 +577,7 @@ TEST(RequestDecoder, ErrorsNameTheFieldAndTheReason) {
   v1::PlanGraspRequest r = sceneGrasp();
   v1::Situation* s = r.mutable_situation();
   setPose(s->mutable_source_pose(), Vec3(0.6, std::numeric_limits<double>::infinity(), 0.3), Eigen::Quaterniond::Identity());
-  expectRefused([&] { decoder().grasp(r); }, "situation.source_pose.position", "must be finite");
+  expectRefused([&] { decoder().grasp(r); }, "situation.source_pose.position.y", "must be finite");
 
   r = sceneGrasp();
   r.mutable_situation()->mutable_receiver()->set_model("teapot");
