@@ -8,6 +8,7 @@
 #include "decant/model/material_model.hpp"
 #include "decant/model/model_library.hpp"
 #include "decant/model/scene_model.hpp"
+#include "decant/service/client_text.hpp"
 
 #include <map>
 #include <memory>
@@ -15,10 +16,6 @@
 #include <vector>
 
 namespace decant {
-
-/// Client text made safe for an error message: bytes outside printable ASCII become \xNN, so that
-/// a NUL cannot cut a message short (what() is a C string) nor an escape sequence garble a log.
-std::string printableText(const std::string& text);
 
 /// Every robot, container, material and scene of a model directory, loaded and validated up front.
 class ModelCatalog {
