@@ -10,7 +10,7 @@ decant_test(service_server_test
 # A self-signed certificate and key for the TLS test (localhost and 127.0.0.1).
 target_compile_definitions(service_server_test PRIVATE DECANT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Every invalid value of every field of every call, derived from the descriptors (issue 21).
-decant_test(service_catalogue_test SOURCES field_catalogue_test.cpp malformed_requests.cpp
+decant_test(service_catalogue_test SOURCES field_catalogue_test.cpp hostile_client_test.cpp malformed_requests.cpp
   LIBS decant::service decant::sim_service)
 # Concurrent callers of the engine and the server (also run under ThreadSanitizer: scripts/tsan).
 decant_test(service_concurrency_test SOURCES concurrency_test.cpp LIBS decant::service)
