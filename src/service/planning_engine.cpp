@@ -110,6 +110,9 @@ struct PlanningEngine::Impl {
     stats.record(method, 1e3 * watch.seconds(), !status.ok());
     if (status.error_message().size() > kMaxStatusMessageBytes)
       status = grpc::Status(status.error_code(), boundedMessage(status.error_message()));
+    // Never an empty message: the server tells gRPC's own parse failures (INTERNAL, empty) by it.
+    if (!status.ok() && status.error_message().empty())
+      status = grpc::Status(status.error_code(), std::string(method) + ": failed without a message");
     return status;
   }
 

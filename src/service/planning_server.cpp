@@ -13,6 +13,7 @@
 
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/security/server_credentials.h>
+#include <grpcpp/support/server_interceptor.h>
 
 #include <atomic>
 #include <chrono>
@@ -22,6 +23,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 namespace decant {
 
@@ -127,6 +129,37 @@ bool sameSecret(const std::string& a, const std::string& b) {
   for (std::size_t i = 0; i < a.size(); ++i) difference |= static_cast<unsigned char>(a[i] ^ b[i]);
   return difference == 0;
 }
+
+/// Turns gRPC's own refusal of bytes that do not parse as the call's request message (INTERNAL with
+/// an empty message, or "No payload" for a call without one: gRPC answers before any handler runs)
+/// into INVALID_ARGUMENT naming the request. The engine never answers INTERNAL with either message.
+class ParseFailureInterceptor final : public grpc::experimental::Interceptor {
+public:
+  explicit ParseFailureInterceptor(grpc::experimental::ServerRpcInfo* info) : method_(info->method()) {}
+
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
+      const grpc::Status status = methods->GetSendStatus();
+      if (status.error_code() == grpc::StatusCode::INTERNAL &&
+          (status.error_message().empty() || status.error_message() == "No payload"))
+        methods->ModifySendStatus(grpc::Status(
+            grpc::StatusCode::INVALID_ARGUMENT,
+            "argument 'request': is not a valid request message of " + method_ + " (protobuf parsing failed)"));
+    }
+    methods->Proceed();
+  }
+
+private:
+  std::string method_;
+};
+
+/// Creates a ParseFailureInterceptor for every call.
+class ParseFailureInterceptorFactory final : public grpc::experimental::ServerInterceptorFactoryInterface {
+public:
+  grpc::experimental::Interceptor* CreateServerInterceptor(grpc::experimental::ServerRpcInfo* info) override {
+    return new ParseFailureInterceptor(info);
+  }
+};
 
 /// The PlanningService over the engine.
 class Service final : public v1::PlanningService::Service {
@@ -267,6 +300,9 @@ PlanningServer::PlanningServer(const ServiceConfig& config, std::shared_ptr<cons
   builder.AddListeningPort(config.listen_address, credentials, &s.port);
   builder.SetMaxReceiveMessageSize(static_cast<int>(config.limits.max_request_bytes));
   builder.RegisterService(s.service.get());
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<ParseFailureInterceptorFactory>());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   s.server = builder.BuildAndStart();
   if (!s.server || s.port == 0)
     throw Error("cannot listen on '" + config.listen_address + "' (address in use or not local?)");

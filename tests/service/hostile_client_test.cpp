@@ -10,6 +10,7 @@
 #include "decant/sim_service/kinematic_pour_simulator.hpp"
 #include "decant/v1/planning.grpc.pb.h"
 
+#include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
@@ -19,6 +20,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <future>
 #include <string>
 #include <thread>
 #include <vector>
@@ -231,6 +233,29 @@ TEST_F(HostileClient, AQueryTimingOutInTheQueueIsUnavailableNotDeadlineExceeded)
   EXPECT_EQ(stats.in_flight(), 1) << "the spreading query should still hold the slot";
   long_context.TryCancel();
   holder.join();
+}
+
+// §5: unparseable bytes came back INTERNAL with an empty message, from gRPC's own parser.
+TEST_F(HostileClient, UnparseableBytesAreInvalidArgument) {
+  grpc::GenericStub generic(grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
+  for (const std::string method : {"PlanGrasp", "PlanPath", "ReportOutcome", "ListRobots", "Health"}) {
+    // 0xff 0xff ...: a field tag whose varint never ends.
+    const std::string garbage(16, '\xff');
+    grpc::Slice slice(garbage);
+    const grpc::ByteBuffer request(&slice, 1);
+    grpc::ByteBuffer response;
+    grpc::ClientContext context;
+    context.set_deadline(deadline());
+    std::promise<grpc::Status> done;
+    generic.UnaryCall(&context, "/decant.v1.PlanningService/" + method, grpc::StubOptions(), &request, &response,
+                      [&](grpc::Status status) { done.set_value(status); });
+    const grpc::Status status = done.get_future().get();
+    SCOPED_TRACE(method);
+    expectRefused(status, "request");
+    EXPECT_NE(status.error_message().find(method), std::string::npos) << status.error_message();
+  }
+  // The server still answers well-formed calls.
+  EXPECT_TRUE(send("Health", v1::HealthRequest()).ok());
 }
 
 // §6: an inline mouth radius of 1e308 gave "argument 'pose'", SimulatePour 'container.inner'.
