@@ -43,6 +43,7 @@ CLI::App* addBenchCommand(CLI::App& app, BenchSettings& settings) {
   addSuccessBench(*bench, settings.success);
   addFlowBench(*bench, settings.flow);
   addServiceBench(*bench, settings.service);
+  addHostileBench(*bench, settings.hostile);
   return bench;
 }
 
@@ -59,6 +60,7 @@ int runBenchCommand(const CLI::App& bench, const BenchSettings& settings, std::o
   if (name == "success") return runSuccessBench(settings.success, out);
   if (name == "flow") return runFlowBench(settings.flow, out);
   if (name == "service") return runServiceBench(settings.service, out);
+  if (name == "hostile") return runHostileBench(settings.hostile, out);
   throw InvalidArgument("bench", "unknown benchmark '" + name + "'");
 }
 

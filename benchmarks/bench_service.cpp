@@ -43,6 +43,7 @@
 
 #include "bench_common.hpp"
 #include "benches.hpp"
+#include "service_bench_common.hpp"
 
 #include "decant/core/error.hpp"
 #include "decant/learners/experience_store.hpp"
@@ -133,19 +134,6 @@ double machineCpuSeconds() {
   if (!(stat >> cpu >> user >> nice >> system >> idle >> iowait >> irq >> softirq >> steal) || cpu != "cpu") return 0.0;
   const long ticks = sysconf(_SC_CLK_TCK);
   return static_cast<double>(user + nice + system + irq + softirq + steal) / static_cast<double>(ticks > 0 ? ticks : 100);
-}
-
-std::chrono::system_clock::time_point deadlineIn(double seconds) {
-  return std::chrono::system_clock::now() +
-         std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::duration<double>(seconds));
-}
-
-/// A channel of its own: a local subchannel pool keeps channels with equal arguments from sharing
-/// one connection.
-std::shared_ptr<grpc::Channel> ownChannel(const std::string& address) {
-  grpc::ChannelArguments arguments;
-  arguments.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), arguments);
 }
 
 v1::PlanOptions options(std::uint64_t seed, long evaluations, bool use_store) {
@@ -278,24 +266,6 @@ Json statusesJson(const std::map<std::string, long>& statuses) {
   return j;
 }
 
-/// A temporary store file, removed (with its WAL files) on destruction.
-struct TemporaryStore {
-  std::string path;
-  TemporaryStore() {
-    path = (std::filesystem::temp_directory_path() /
-            ("decant_bench_service_" + std::to_string(::getpid()) + ".sqlite"))
-               .string();
-    remove();
-  }
-  ~TemporaryStore() { remove(); }
-  TemporaryStore(const TemporaryStore&) = delete;
-  TemporaryStore& operator=(const TemporaryStore&) = delete;
-  void remove() const {
-    std::error_code ignored;
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(path + suffix, ignored);
-  }
-};
-
 }  // namespace
 
 CLI::App* addServiceBench(CLI::App& bench, ServiceBenchSettings& settings) {
@@ -355,7 +325,7 @@ int runServiceBench(const ServiceBenchSettings& settings, std::ostream& out) {
     if (!external.empty()) {
       run(external);
     } else {
-      const TemporaryStore store_file;
+      const TemporaryStore store_file("decant_bench_service");
       ServiceConfig config;
       config.listen_address = "127.0.0.1:0";
       config.worker_threads = workers;

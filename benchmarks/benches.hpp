@@ -151,6 +151,20 @@ CLI::App* addServiceBench(CLI::App& bench, ServiceBenchSettings& settings);
 /// `decant bench service`: concurrent gRPC clients against a loopback server (issue 7 §3).
 int runServiceBench(const ServiceBenchSettings& settings, std::ostream& out);
 
+/// Options of `decant bench hostile`.
+struct HostileBenchSettings {
+  std::optional<long> clients;       ///< --clients C: concurrent clients.
+  std::optional<long> seconds;       ///< --seconds T: length of the run.
+  std::uint64_t seed = 1;            ///< --seed S: the request pool and the clients' draws.
+  bool quick = false;                ///< --quick.
+  std::string json;                  ///< --json FILE (empty: none).
+};
+/// Adds `hostile` to `decant bench`, its options bound to `settings`; returns the subcommand.
+CLI::App* addHostileBench(CLI::App& bench, HostileBenchSettings& settings);
+/// `decant bench hostile`: mixed valid and invalid traffic against a loopback server (issue 21);
+/// returns 1 when an invalid request was accepted or misanswered, an answer was INTERNAL, or a call hung.
+int runHostileBench(const HostileBenchSettings& settings, std::ostream& out);
+
 /// Declares `--json FILE` on a benchmark's subcommand, bound to `path`.
 void addJsonOption(CLI::App& command, std::string& path);
 /// Declares `--seed S` on a benchmark's subcommand, bound to `seed` (its default shown in the help).
@@ -175,6 +189,7 @@ struct BenchSettings {
   SuccessBenchSettings success;      ///< `decant bench success`.
   FlowBenchSettings flow;            ///< `decant bench flow`.
   ServiceBenchSettings service;      ///< `decant bench service`.
+  HostileBenchSettings hostile;      ///< `decant bench hostile`.
 };
 /// Adds `decant bench` and every benchmark to `app`, their options bound to `settings`; returns `bench`.
 CLI::App* addBenchCommand(CLI::App& app, BenchSettings& settings);

@@ -432,10 +432,13 @@ PathPlan PathPlanner::doSolve(const PathRequest& request, const Termination& ter
   Eigen::VectorXd goal = request.target_joints;
   if (goal.size() != 0) {
     const Eigen::Matrix<double, 6, 1> e = poseError(context.toolPose(goal), request.target);
-    // Ten times the IK tolerance: a goal from another solver or a file is still accepted.
-    require(e.head<3>().norm() <= 10.0 * context.ikOptions().position_tolerance &&
-                e.tail<3>().norm() <= 10.0 * context.ikOptions().rotation_tolerance,
-            "request.target_joints", "does not reach request.target (tool pose error too large)");
+    // Ten times the IK tolerance: a goal from another solver or a file is still accepted. A goal
+    // that does not reach the target is well-formed input contradicting the request: a status.
+    if (e.head<3>().norm() > 10.0 * context.ikOptions().position_tolerance ||
+        e.tail<3>().norm() > 10.0 * context.ikOptions().rotation_tolerance)
+      return finish(PlanStatus::InvalidRequest, "target_joints do not reach the target (tool pose error " +
+                                                    std::to_string(e.head<3>().norm()) + " m, " +
+                                                    std::to_string(e.tail<3>().norm()) + " rad)");
   } else {
     const IkAttemptsGuard attempts(context, request.parameters.target_ik_attempts);
     const IkResult ik = context.solveIk(request.target, start, RandomStream(request.stack.seed).child(kIkStream).seed());

@@ -357,6 +357,18 @@ TEST(PathPlanner, NoIkSolutionForAnUnreachableTarget) {
   }
 }
 
+TEST(PathPlanner, AGoalThatDoesNotReachTheTargetIsAnInvalidRequest) {
+  const LoadedScene setup = load("iiwa14_default");
+  PlannerContext context(setup.model);
+  context.setSituation(setup.situation);
+  PathRequest request = hermiteRequest(shifted(context, Vec3(0, 0.2, 0.1)));
+  request.target_joints = context.situation().joints;  // the start: it does not reach the target
+  const PathPlan plan = planInContext<PathPlanner>(context, request);
+  EXPECT_EQ(plan.status, PlanStatus::InvalidRequest) << plan.report.message;
+  EXPECT_NE(plan.report.message.find("target_joints"), std::string::npos) << plan.report.message;
+  EXPECT_EQ(plan.report.statistics.evaluations, 0);
+}
+
 /// Expects planInContext<PathPlanner>(request) to throw InvalidArgument naming `argument`.
 void expectMisuse(PlannerContext& context, const PathRequest& request, const std::string& argument) {
   try {
@@ -384,9 +396,6 @@ TEST(PathPlanner, MisuseThrowsNamingTheField) {
   expectMisuse(context, r, "request.gripper_opening");
   r = good;
   r.target_joints = Eigen::VectorXd::Zero(3);
-  expectMisuse(context, r, "request.target_joints");
-  r = good;
-  r.target_joints = context.situation().joints;  // a configuration that does not reach the target
   expectMisuse(context, r, "request.target_joints");
   r = good;
   r.parameters.samples = 0;

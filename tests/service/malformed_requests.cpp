@@ -1526,6 +1526,11 @@ grpc::Status sendRequest(v1::PlanningService::Stub& stub, const std::string& met
                          std::chrono::system_clock::time_point deadline, int* events) {
   grpc::ClientContext context;
   context.set_deadline(deadline);
+  return sendRequestWith(stub, context, method, request, events);
+}
+
+grpc::Status sendRequestWith(v1::PlanningService::Stub& stub, grpc::ClientContext& context, const std::string& method,
+                             const Message& request, int* events) {
   *events = 0;
   if (method == "PlanGrasp") {
     v1::PlanGraspResponse r;

@@ -68,6 +68,10 @@ grpc::Status sendRequest(v1::PlanningService::Stub& stub, const std::string& met
                          const google::protobuf::Message& request, std::chrono::system_clock::time_point deadline,
                          int* events);
 
+/// sendRequest() within a context the caller holds (to cancel it from another thread).
+grpc::Status sendRequestWith(v1::PlanningService::Stub& stub, grpc::ClientContext& context, const std::string& method,
+                             const google::protobuf::Message& request, int* events);
+
 /// The field a refusal names: "argument 'FIELD': REASON" gives FIELD (empty when it does not read so).
 std::string argumentOf(const std::string& message);
 
