@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <stdexcept>
@@ -68,10 +69,10 @@ double lineSegmentDistance(const Vec3& o, const Vec3& d, const Vec3& a, const Ve
   return (o + s * d - q).norm();
 }
 
-MotionResult failure(const char* reason, double seconds) {
+MotionResult failure(std::string reason, double seconds) {
   MotionResult r;
   r.ok = false;
-  r.reason = reason;
+  r.reason = std::move(reason);
   r.seconds = seconds;
   return r;
 }
@@ -84,6 +85,7 @@ void requireOptions(const SimulatedRobotOptions& o) {
   requireNonNegative(o.link_padding, "options.link_padding");
   requirePositive(o.max_joint_step, "options.max_joint_step");
   requirePositive(o.max_grip_force, "options.max_grip_force");
+  requirePositive(o.grip_friction, "options.grip_friction");
   require(std::isfinite(o.max_grasp_tilt) && o.max_grasp_tilt >= 0.0 && o.max_grasp_tilt <= 0.5 * kPi,
           "options.max_grasp_tilt", "must lie in [0, pi/2]");
 }
@@ -106,6 +108,11 @@ struct SimulatedRobot::Impl {
   double time = 0.0;
   std::uint64_t steps = 0;   ///< Control steps run.
   SimulatedTruth truth;
+
+  // Grip (the header's grip model).
+  double finger_force = 0.0; ///< Normal force of each finger on the held source [N]; 0 while nothing is held.
+  std::string slip;          ///< Why the held source slipped at the last control step; "" when it did not.
+  Vec3 last_acceleration = Vec3::Zero(); ///< The source's acceleration at the last control step [m/s^2].
 
   // Pouring control.
   std::optional<Pose> edge_in_tool;
@@ -145,6 +152,7 @@ struct SimulatedRobot::Impl {
       table_box.extend(s.shape.boundingBox(state.table.pose * s.origin));
     history[1] = sourcePose().translation();
     history_size = 1;
+    if (holding()) finger_force = options.max_grip_force;  // held from the start: as by a position grasp
     truth.held = flow.materialMass();
     drawNoise();
   }
@@ -212,6 +220,8 @@ struct SimulatedRobot::Impl {
     history[1] = position;
     history_dt = dt;
     history_size = std::min(history_size + 1, 2);
+    last_acceleration = input.acceleration;
+    if (holding()) checkGrip(source, input.acceleration);
 
     flow.step(input, dt);
     const double out = flow.lastOutflow();
@@ -262,6 +272,56 @@ struct SimulatedRobot::Impl {
         fall > 0.0 ? (velocity.z() + std::sqrt(velocity.z() * velocity.z() + 2.0 * kGravity * fall)) / kGravity : 0.0;
     const Vec3 landing = lip + fall_time * Vec3(velocity.x(), velocity.y(), 0.0);
     return insidePolygon(Eigen::Vector2d(landing.x(), landing.y()), receiver_mouth);
+  }
+
+  /// True while a source at `pose` rests on the table, which then carries its weight: frame origin
+  /// over the table, at most kRestingDepth above its top, upright within kUprightTolerance.
+  bool restsOnTable(const Pose& pose) const {
+    const Vec3 p = pose.translation();
+    const bool over = p.x() >= table_box.min().x() && p.x() <= table_box.max().x() &&
+                      p.y() >= table_box.min().y() && p.y() <= table_box.max().y();
+    const double tilt = std::acos(std::clamp(pose.linear().col(2).z(), -1.0, 1.0));
+    return over && p.z() - table_box.max().z() <= kRestingDepth && tilt <= kUprightTolerance;
+  }
+
+  /// The grip model (header): the held source at `source`, accelerated by `acceleration`, slips
+  /// when its load m |a + g z| exceeds the friction capacity 2 mu F of the two finger contacts; it
+  /// is then let go, truth.slipped is set and `slip` says why. False when it slipped.
+  bool checkGrip(const Pose& source, const Vec3& acceleration) {
+    if (restsOnTable(source)) return true;
+    const double mass = state.source.empty_mass + flow.materialMass();
+    const double load = mass * (acceleration + kGravity * Vec3::UnitZ()).norm();
+    const double capacity = 2.0 * options.grip_friction * finger_force;
+    if (load <= capacity) return true;
+    char why[160];
+    std::snprintf(why, sizeof why,
+                  "source slipped from the grip: load %.3g N exceeds the friction capacity 2 * %.3g * %.3g N = %.3g N",
+                  load, options.grip_friction, finger_force, capacity);
+    slip = why;
+    truth.slipped = true;
+    letGo();
+    return false;
+  }
+
+  /// The motion's failure after the control step at which the source slipped (clears `slip`).
+  MotionResult slipped(double seconds) {
+    MotionResult r = failure(std::move(slip), seconds);
+    slip.clear();
+    return r;
+  }
+
+  /// Lets the held source go where it is: onto the table top when it stands on the table (true),
+  /// else detached where it was (false).
+  bool letGo() {
+    const Pose pose = sourcePose();
+    state.source_in_tool.reset();
+    truth.grip_force = 0.0;
+    finger_force = 0.0;
+    state.source_pose = pose;
+    const bool supported = standsOnTable(pose);
+    if (supported) state.source_pose.translation().z() = table_box.max().z();
+    rebuildWorlds();
+    return supported;
   }
 
   /// Runs control steps over `seconds` with the robot standing.
@@ -315,6 +375,7 @@ struct SimulatedRobot::Impl {
     MotionResult result = moveFingers(state.source.graspable->width);
     if (!result.ok) return result;
     state.source_in_tool = toolPose(state.joints).inverse(Eigen::Isometry) * state.source_pose;
+    finger_force = options.max_grip_force;  // a position grasp; gripWithForce sets its own force
     rebuildWorlds();
     return result;
   }
@@ -380,6 +441,7 @@ MotionResult SimulatedRobot::wait(double seconds) {
     if (!moving) {
       r.controlStep(dt);
       result.seconds += dt;
+      if (!r.slip.empty()) return r.slipped(result.seconds);
       continue;
     }
     if (!r.holding()) {
@@ -401,6 +463,7 @@ MotionResult SimulatedRobot::wait(double seconds) {
     const double jump = ik.q.size() == r.state.joints.size() ? (ik.q - r.state.joints).cwiseAbs().maxCoeff() : 1e9;
     if (!ik.ok() || jump > r.options.max_joint_step) {
       r.controlStep(dt);  // the robot stands for this step
+      if (!r.slip.empty()) return r.slipped(result.seconds + dt);
       return failure("ik", result.seconds + dt);
     }
     const int checks = std::max(1, static_cast<int>(std::ceil(jump / kPouringCheckJointStep)));
@@ -409,6 +472,7 @@ MotionResult SimulatedRobot::wait(double seconds) {
       const Eigen::VectorXd q = r.state.joints + (ik.q - r.state.joints) * (static_cast<double>(k) / checks);
       if (r.collides(q, r.state.gripper_opening, a, b)) {
         r.controlStep(dt);  // stays at the last free control state
+        if (!r.slip.empty()) return r.slipped(result.seconds + dt);
         return r.collision(a, b, result.seconds + dt);
       }
     }
@@ -417,6 +481,7 @@ MotionResult SimulatedRobot::wait(double seconds) {
     r.theta += angle;
     r.controlStep(dt);
     result.seconds += dt;
+    if (!r.slip.empty()) return r.slipped(result.seconds);
   }
   return result;
 }
@@ -441,6 +506,7 @@ MotionResult SimulatedRobot::executeTrajectory(const JointTrajectory& trajectory
   double free_opening = r.state.gripper_opening, free_t = t0;
   std::string a, b;
   bool hit = false;
+  bool dropped = false;  // the source slipped from the grip at the last control step run
 
   TrajectoryCheckOptions sampling;
   sampling.gripper_opening = held_opening;
@@ -459,17 +525,23 @@ MotionResult SimulatedRobot::executeTrajectory(const JointTrajectory& trajectory
                              r.controlStep(tick - last_tick);
                              last_tick = tick;
                              ++ticks;
+                             if (!r.slip.empty()) {
+                               dropped = true;  // the motion stops here, with the source let go
+                               return false;
+                             }
                            }
                            free_q = q;
                            free_opening = opening;
                            free_t = t;
                            return true;
                          });
+  if (dropped) return r.slipped(last_tick - t0);  // stands at that control step's state
   // The last partial step up to where the robot stopped (the end or the last free state).
   r.state.joints = free_q;
   r.state.gripper_opening = free_opening;
   if (free_t - last_tick > kTimeEpsilon) r.controlStep(free_t - last_tick);
   const double seconds = free_t - t0;
+  if (!r.slip.empty()) return r.slipped(seconds);
   if (hit) return r.collision(a, b, seconds);
   r.state.joints = trajectory.positions.back();
   r.state.gripper_opening = held ? held_opening : opening_at(t_end);
@@ -488,13 +560,7 @@ MotionResult SimulatedRobot::moveGripper(double opening) {
   if (r.holding()) {
     if (opening <= from) return MotionResult{};  // the fingers already rest on the source
     // Opening beyond the width releases the source where it is.
-    const Pose pose = r.sourcePose();
-    r.state.source_in_tool.reset();
-    r.truth.grip_force = 0.0;
-    r.state.source_pose = pose;
-    const bool supported = r.standsOnTable(pose);
-    if (supported) r.state.source_pose.translation().z() = r.table_box.max().z();
-    r.rebuildWorlds();
+    const bool supported = r.letGo();
     MotionResult result = r.moveFingers(opening);
     if (result.ok && !supported) return failure("source not supported", result.seconds);
     return result;
@@ -509,12 +575,17 @@ MotionResult SimulatedRobot::gripWithForce(double force) {
           "must be positive and at most options.max_grip_force (" + std::to_string(r.options.max_grip_force) + " N)");
   if (r.holding()) {  // the fingers already rest on the source: only the force changes
     r.truth.grip_force = force;
+    r.finger_force = force;
+    if (!r.checkGrip(r.sourcePose(), r.last_acceleration)) return r.slipped(0.0);
     return MotionResult{};
   }
   const double closed = r.gripper.min_opening;
   if (r.closesOnSource(r.state.gripper_opening, closed)) {
     MotionResult result = r.graspSource();
-    if (result.ok) r.truth.grip_force = force;
+    if (!result.ok) return result;
+    r.truth.grip_force = force;
+    r.finger_force = force;
+    if (!r.checkGrip(r.sourcePose(), r.last_acceleration)) return r.slipped(result.seconds);
     return result;
   }
   const MotionResult result = r.moveFingers(closed);

@@ -315,6 +315,121 @@ TEST(SimulatedRobot, GrippingWithForceOnNothingClosesAndFails) {
   EXPECT_TRUE(robot->tactileImages().empty());  // a parallel gripper without tactile matrices
 }
 
+/// The grip force [N] whose two friction contacts, 2 grip_friction F, just carry the weight of the
+/// source holding `contents` [kg] (the grip model in the header comment).
+double holdingForce(const SimulatedRobot& robot, double contents) {
+  return (setup().situation.source.empty_mass + contents) * kGravity / (2.0 * robot.options().grip_friction);
+}
+
+/// True when `reason` is the simulator's slip failure.
+bool isSlip(const std::string& reason) { return reason.rfind("source slipped from the grip: load ", 0) == 0; }
+
+TEST(SimulatedRobot, AGripTooWeakForTheFilledSourceSlipsWhenLiftedAndFails) {
+  auto robot = makeRobot(heldSituation());
+  const double empty = holdingForce(*robot, 0.0);
+  const double full = holdingForce(*robot, robot->truth().held);
+  const double weak = 0.5 * (empty + full);
+  ASSERT_GT(weak, empty);  // it would hold the empty cup: the contents count
+  // Standing, the table carries the source: the weak grip is accepted.
+  const MotionResult grip = robot->gripWithForce(weak);
+  ASSERT_TRUE(grip.ok) << grip.reason;
+  ASSERT_TRUE(robot->holding());
+  Pose up = robot->toolPose();
+  up.translation().z() += 0.10;
+  const double before = robot->time();
+  const MotionResult lift = straightTo(*robot, up, 2.0);
+  EXPECT_FALSE(lift.ok);
+  EXPECT_TRUE(isSlip(lift.reason)) << lift.reason;
+  EXPECT_NE(lift.reason.find("exceeds the friction capacity"), std::string::npos) << lift.reason;
+  EXPECT_LT(lift.seconds, 0.5);  // at lift-off, not at the top
+  EXPECT_NEAR(robot->time() - before, lift.seconds, 1e-9);
+  EXPECT_FALSE(robot->holding());
+  EXPECT_FALSE(robot->heldMaterialMass().has_value());
+  const SimulatedTruth truth = robot->truth();
+  EXPECT_TRUE(truth.slipped);
+  EXPECT_DOUBLE_EQ(truth.grip_force, 0.0);
+  expectMassConserved(truth);
+  // Dropped just above the table, it stands on the table top where it stood.
+  const Pose dropped = robot->sourcePose();
+  const Vec3 stood = setup().situation.source_pose.translation();
+  EXPECT_LT((dropped.translation() - stood).head<2>().norm(), 1e-3);
+  EXPECT_DOUBLE_EQ(dropped.translation().z(), stood.z());
+  // The hand goes on up without it.
+  const MotionResult on = straightTo(*robot, up, 2.0);
+  EXPECT_TRUE(on.ok) << on.reason << " " << on.body_a << " " << on.body_b;
+  EXPECT_TRUE(robot->sourcePose().isApprox(dropped, 1e-12));
+}
+
+TEST(SimulatedRobot, AGripComfortablyAboveTheWeightHoldsThroughLiftAndPour) {
+  auto robot = makeRobot(heldSituation());
+  const double firm = 2.0 * holdingForce(*robot, robot->truth().held);
+  ASSERT_LE(firm, robot->options().max_grip_force);
+  ASSERT_TRUE(robot->gripWithForce(firm).ok);
+  // Lift 15 cm where it stood and tip it (as TiltingBesideTheReceiverSpills, by force).
+  robot->setPouringEdge(pouringEdgeInTool());
+  robot->commandPouring({0.0, Vec3(0.0, 0.0, 0.1)});
+  const MotionResult lift = robot->wait(1.5);
+  ASSERT_TRUE(lift.ok) << lift.reason;
+  tiltAndHold(*robot, 0.5, 1.6, 5.0, 2.0);
+  EXPECT_TRUE(robot->holding());
+  const SimulatedTruth truth = robot->truth();
+  EXPECT_FALSE(truth.slipped);
+  EXPECT_DOUBLE_EQ(truth.grip_force, firm);
+  EXPECT_GT(truth.spilled, 0.05);  // it poured while held
+  expectMassConserved(truth);
+}
+
+TEST(SimulatedRobot, ALiftedSourceSlipsAtOnceWhenTheGripLoosens) {
+  auto robot = makeRobot(heldSituation());  // a position grasp: the gripper's largest force
+  Pose up = robot->toolPose();
+  up.translation().z() += 0.05;
+  ASSERT_TRUE(straightTo(*robot, up, 1.0).ok);
+  ASSERT_TRUE(robot->wait(0.1).ok);  // at rest in the air
+  const double full = holdingForce(*robot, robot->truth().held);
+  ASSERT_TRUE(robot->gripWithForce(1.1 * full).ok);  // still carries the weight
+  EXPECT_TRUE(robot->holding());
+  const Pose in_air = robot->sourcePose();
+  const double before = robot->time();
+  const MotionResult loose = robot->gripWithForce(0.9 * full);
+  EXPECT_FALSE(loose.ok);
+  EXPECT_TRUE(isSlip(loose.reason)) << loose.reason;
+  EXPECT_EQ(loose.seconds, 0.0);
+  EXPECT_EQ(robot->time(), before);
+  EXPECT_FALSE(robot->holding());
+  EXPECT_TRUE(robot->truth().slipped);
+  // Not on the table, it stays where it was let go (the kinematic simulator has no falling).
+  EXPECT_TRUE(robot->sourcePose().isApprox(in_air, 1e-12));
+}
+
+TEST(SimulatedRobot, TheInertialLoadOfAnUpwardJerkCounts) {
+  // Starting up at g * control_step within one step accelerates the source at about g, so the
+  // load about doubles: a grip of 1.5 times the weight slips, one of 3 times holds.
+  for (const double margin : {1.5, 3.0}) {
+    auto robot = makeRobot(heldSituation());
+    robot->setPouringEdge(pouringEdgeInTool());
+    robot->commandPouring({0.0, Vec3(0.0, 0.0, 0.05)});
+    ASSERT_TRUE(robot->wait(0.5).ok);  // off the table by the position grasp
+    robot->commandPouring({});
+    ASSERT_TRUE(robot->wait(0.1).ok);  // at rest
+    ASSERT_TRUE(robot->gripWithForce(margin * holdingForce(*robot, robot->truth().held)).ok);
+    ASSERT_TRUE(robot->wait(0.2).ok);  // it carries the weight at rest
+    const double dt = robot->options().control_step;
+    robot->commandPouring({0.0, Vec3(0.0, 0.0, kGravity * dt)});
+    const MotionResult jerk = robot->wait(0.2);
+    if (margin < 2.0) {
+      EXPECT_FALSE(jerk.ok) << "margin " << margin;
+      EXPECT_TRUE(isSlip(jerk.reason)) << jerk.reason;
+      EXPECT_NEAR(jerk.seconds, dt, 1e-12);  // at the first step of the jerk
+      EXPECT_TRUE(robot->truth().slipped);
+      // Without the source, velocity control has nothing to turn.
+      EXPECT_EQ(robot->wait(0.1).reason, "not holding");
+    } else {
+      EXPECT_TRUE(jerk.ok) << "margin " << margin << ": " << jerk.reason;
+      EXPECT_FALSE(robot->truth().slipped);
+    }
+  }
+}
+
 TEST(SimulatedRobot, ReleasingInTheAirIsNotSupportedAndOnTheTableStands) {
   auto robot = makeRobot(heldSituation());
   ASSERT_TRUE(robot->holding());
@@ -533,6 +648,10 @@ TEST(SimulatedRobot, MisuseNamesTheArgument) {
   SimulatedRobotOptions bad;
   bad.control_step = 0.0;
   EXPECT_TRUE(has(misuse([&] { SimulatedRobot(setup().model, s, material(), 0.1, bad); }), "options.control_step"));
+  SimulatedRobotOptions frictionless;
+  frictionless.grip_friction = 0.0;
+  EXPECT_TRUE(has(misuse([&] { SimulatedRobot(setup().model, s, material(), 0.1, frictionless); }),
+                  "options.grip_friction"));
   Situation wrong = s;
   wrong.joints.resize(3);
   EXPECT_TRUE(has(misuse([&] { SimulatedRobot(setup().model, wrong, material(), 0.1); }), "situation.joints"));

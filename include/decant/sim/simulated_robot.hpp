@@ -37,6 +37,22 @@
 //   (frame origin over the table and within support_tolerance of its top, upright within 0.1 rad),
 //   and is then set exactly onto the top; otherwise it stays where it was let go, detached, and
 //   the motion reports "source not supported".
+// - Grip (Coulomb friction): the two fingers press on the source with a normal force F and hold
+//   it by friction at two contacts, so they carry at most 2 grip_friction F. F is gripWithForce's
+//   force; a position grasp (moveGripper closing on the source, or a situation that starts held)
+//   squeezes at max_grip_force, as a position-controlled gripper stalled on an object pushes at
+//   its force limit. The load is m |a + g z|: m the container's empty mass plus the material it
+//   holds now (the flow model's truth, which drops while pouring), a the acceleration the flow
+//   model gets (the source origin's second difference), g kGravity. The whole load counts as
+//   tangential (conservative: a part along the closing axis would be carried by a finger's normal
+//   force); the torque of an off-centre centre of mass and the rotational acceleration of the
+//   centre of mass are ignored. While the source rests on the table (frame origin over it, at most
+//   1 mm above its top, upright within 0.1 rad) the table carries it. Every control step while
+//   holding, and every gripWithForce on a held source, checks the load; when it exceeds the
+//   capacity the source slips: it is let go as by a release (onto the table top when it stands
+//   there, else detached where it was; there is no falling), truth().slipped is set, and the
+//   motion stops after that step, not ok with "source slipped from the grip: load L N exceeds the
+//   friction capacity 2 * mu * F N = C N".
 // - Velocity control: the desired edge pose is integrated from the command (rotation about its own
 //   x axis through the edge point, then translation) starting from the actual edge pose after
 //   setPouringEdge or any other motion, so IK tolerances do not accumulate as drift; each step's IK
@@ -63,7 +79,11 @@ struct SimulatedRobotOptions {
   double support_tolerance = 0.01; ///< A released source must stand within this of the table top [m], upright within 0.1 rad.
   double link_padding = 0.0;       ///< Robot-link padding of the collision world [m].
   double max_joint_step = 0.05;    ///< Pouring control: largest joint change per control step before it fails [rad].
-  double max_grip_force = 100.0;   ///< Ours: the largest grip force gripWithForce accepts [N] (a parallel gripper's range).
+  double max_grip_force = 100.0;   ///< Ours: the largest grip force gripWithForce accepts [N] (a parallel gripper's range); a position grasp squeezes at it.
+  /// Coulomb friction coefficient of the finger pads on the source (the grip model in the header
+  /// comment): rubber-like pads on plastic, glass or ceramic are commonly quoted at 0.5-1.0; 0.8 as
+  /// TrxHandParameters::mu_static (docs/tactile.md).
+  double grip_friction = 0.8;
   /// Largest tilt of the approach and closing axes from orthogonal to the graspable axis at which
   /// closing fingers hold the source [rad]: the grasp planner's rule (REFERENCE §1 "grasp": tilt
   /// within +-45 deg), stated here as the hand's physics, not read from the planner.
@@ -79,6 +99,7 @@ struct SimulatedTruth {
   double held = 0.0;         ///< Material still in the source [kg].
   double in_flight = 0.0;    ///< Material falling towards the receiver, not landed yet [kg].
   double grip_force = 0.0;   ///< The force gripWithForce holds the source with [N]; 0 after a position grasp or while nothing is held.
+  bool slipped = false;      ///< The held source slipped from the grip and was dropped (the grip model in the header comment).
   bool collided = false;     ///< A motion hit something.
   std::string collision_a, collision_b; ///< The first colliding pair.
 };
@@ -105,21 +126,24 @@ public:
   double time() const override;
   /// Runs ceil(seconds / control_step) control steps (at least one) of the current command; with a
   /// non-zero command each step solves IK for the next edge pose. Stops after the failing step
-  /// with "not holding", "ik" (no solution or a joint would move more than max_joint_step) or
-  /// "collision"; the robot then stands where it was, and may be commanded further.
+  /// with "not holding", "ik" (no solution or a joint would move more than max_joint_step),
+  /// "collision" or "source slipped from the grip: ..."; the robot then stands where it was, and
+  /// may be commanded further.
   MotionResult wait(double seconds) override;
   /// Runs the trajectory at the control step, checking its dense states (5 mm / 1 deg); not ok
   /// with "trajectory does not start at the current state" (first waypoint more than 1e-3 rad off;
-  /// nothing moves) or "collision" (stopped at the last free state, the clock advanced to it).
+  /// nothing moves), "collision" (stopped at the last free state, the clock advanced to it) or
+  /// "source slipped from the grip: ..." (stopped after the control step at which it slipped).
   MotionResult executeTrajectory(const JointTrajectory& trajectory) override;
   /// Moves the fingers at gripper_speed (grasping and releasing as in the header comment); throws
   /// InvalidArgument("opening") outside the gripper's range.
   MotionResult moveGripper(double opening) override;
   /// Closes at gripper_speed; holds the source (as a closing moveGripper would) and records the
   /// force in truth().grip_force, else closes fully and is not ok with "nothing between the
-  /// fingers". The simulated grasp is kinematic: the force changes no contact, it is what a
-  /// force-controlled gripper would be told. Throws InvalidArgument("force") unless 0 < force <=
-  /// options.max_grip_force.
+  /// fingers". The grasp is kinematic (the fingers stop at the graspable width), but the force sets
+  /// what the grip carries by friction: too weak a grip lets the source slip once the table no
+  /// longer carries it (header comment), at once when it is already lifted. Throws
+  /// InvalidArgument("force") unless 0 < force <= options.max_grip_force.
   MotionResult gripWithForce(double force) override;
   void setPouringEdge(const Pose& edge_in_tool) override;
   /// Throws std::logic_error before setPouringEdge, InvalidArgument("command.*") for non-finite values.
