@@ -162,10 +162,14 @@ struct PouringProcedure::Impl {
     result.plan_ms += ms;
   }
 
-  /// Poisons the parameters `p` of the problem `planned` posed, for a failure at `stage` (when a store is given).
+  /// True when the source left the hand while the procedure held it (it slipped from the grip).
+  bool dropped() const { return situation.source_in_tool.has_value() && !robot.holding(); }
+
+  /// Poisons the parameters `p` of the problem `planned` posed, for a failure at `stage` (when a
+  /// store is given); not for a dropped source, which the grip lost, not the plan.
   template <class Request>
   void poison(const Request& planned, const Eigen::VectorXd& p, ExecutionStage stage, const std::string& why) {
-    if (request.store == nullptr || p.size() == 0) return;
+    if (request.store == nullptr || p.size() == 0 || dropped()) return;
     const ProblemDescription description = describeProblem(context.model(), planned);
     reportFailure(*request.store, description, p, stage, why, situation.robot);
     result.poisoned.push_back(description.planner);
@@ -319,10 +323,12 @@ struct PouringProcedure::Impl {
     return motion.ok;
   }
 
-  /// After a failed stage: go back to `retry` while attempts remain, else fail the machine.
+  /// After a failed stage: go back to `retry` while attempts remain, else fail the machine. A
+  /// dropped source fails at once: no plan starts from where it fell, and the same grip would lose
+  /// it again.
   void retryOrFail(StateMachine& machine, int& attempts, const std::string& retry, const std::string& why,
                    PouringFailure failure) {
-    if (++attempts < parameters.max_attempts) {
+    if (!dropped() && ++attempts < parameters.max_attempts) {
       machine.setOutcome("retry: " + why);
       next = retry;
       return;
@@ -374,8 +380,9 @@ struct PouringProcedure::Impl {
       // when the arm cannot go the whole way).
       const Pose at_grasp = robot.toolPose();
       ok = moveTo(m, raised(at_grasp, parameters.lift_height), {}, offTable(), why) ||
-           moveTo(m, raised(at_grasp, 0.5 * parameters.lift_height), {}, offTable(), why);
+           (robot.holding() && moveTo(m, raised(at_grasp, 0.5 * parameters.lift_height), {}, offTable(), why));
       lift = last_trajectory;
+      if (!ok && dropped()) return failWith(m, PouringFailure::Execution, "lift: " + why);
       if (!ok) {
         poisonGrasp(ExecutionStage::AfterGrasp, why);
         // Put it down where the hand holds it and let go, then plan the grasp again.
@@ -726,8 +733,9 @@ PouringResult PouringProcedure::run() {
     if (e.failed) s.result.failed_state = e.machine + "/" + e.state;
   if (status != MachineStatus::Ended) {
     if (s.result.failure == PouringFailure::None) {
-      // Failed outside the procedure's own actions: in flow control, or the robot stopped.
-      s.result.failure = s.flow && s.result.failed_state.find("flow_ctrl") != std::string::npos
+      // Failed outside the procedure's own actions: in flow control, or the robot stopped (a
+      // source that slipped from the grip while pouring is a lost grasp: execution).
+      s.result.failure = s.flow && s.result.failed_state.find("flow_ctrl") != std::string::npos && !s.dropped()
                              ? PouringFailure::FlowControl
                              : PouringFailure::Execution;
       s.result.reason = s.top->failureReason();

@@ -1,5 +1,6 @@
 // The kinematic pour simulator that `decant serve` plugs into the engine: the events it streams,
-// a whole simulated pour through the engine, and the grip-force range the decoder holds requests to.
+// a whole simulated pour through the engine, a grip too weak to hold the source failing it, and the
+// grip-force range the decoder holds requests to.
 
 #include "decant/sim_service/kinematic_pour_simulator.hpp"
 
@@ -77,6 +78,39 @@ TEST(KinematicPourSimulator, AWholePourStreamsItsStatesThenTheResult) {
   ASSERT_GE(at("plan_grasp"), 0);
   EXPECT_LT(at("plan_grasp"), at("plan_pour"));
   EXPECT_LT(at("plan_pour"), at("postpour"));
+}
+
+/// The result of SimulatePour of the default iiwa14 scene with seed 3 and `grip_force` [N] (0: by position).
+v1::PourResult simulateWithGrip(double grip_force) {
+  const auto catalog = std::make_shared<const ModelCatalog>(DECANT_TEST_MODEL_DIR);
+  PlanningEngine engine(catalog, nullptr, {}, 1, std::make_shared<KinematicPourSimulator>());
+  v1::SimulatePourRequest request;
+  request.mutable_situation()->set_scene("iiwa14_default");
+  request.set_seed(3);
+  request.set_grip_force(grip_force);
+  std::vector<v1::PourResult> results;
+  const grpc::Status status = engine.simulatePour(request, [&](const v1::SimulatePourEvent& event) {
+    if (event.has_result()) results.push_back(event.result());
+    return true;
+  });
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(results.size(), 1u);
+  return results.empty() ? v1::PourResult() : results.front();
+}
+
+TEST(KinematicPourSimulator, AGripTooWeakForTheSourceSlipsAndThePourFails) {
+  // A grip of 1e-9 N must not pour what 100 N pours.
+  const v1::PourResult weak = simulateWithGrip(1e-9);
+  EXPECT_FALSE(weak.success());
+  EXPECT_EQ(weak.failure(), "execution") << weak.reason();
+  EXPECT_EQ(weak.failed_state(), "pouring/preparation/grasp");
+  EXPECT_NE(weak.reason().find("source slipped from the grip"), std::string::npos) << weak.reason();
+  EXPECT_EQ(weak.in_receiver(), 0.0);
+  // The gripper's largest force holds it, and the pour goes as by position.
+  const v1::PourResult firm = simulateWithGrip(SimulatedRobotOptions{}.max_grip_force);
+  EXPECT_TRUE(firm.success()) << firm.failed_state() << ": " << firm.reason();
+  EXPECT_DOUBLE_EQ(firm.grip_force(), SimulatedRobotOptions{}.max_grip_force);
+  EXPECT_GT(firm.in_receiver(), 0.0);
 }
 
 TEST(KinematicPourSimulator, TheDecodersGripForceRangeIsTheSimulatedGrippers) {

@@ -2,6 +2,7 @@
 // real FCL world of the simulator, the real flow model and a real SQLite experience store.
 
 #include "decant/core/error.hpp"
+#include "decant/core/units.hpp"
 #include "decant/learners/experience_store.hpp"
 #include "decant/model/inner_volume.hpp"
 #include "decant/sim/simulated_robot.hpp"
@@ -248,6 +249,35 @@ TEST(PouringProcedure, AForceGripHoldsTheSourceWithThatForceThroughThePour) {
   } catch (const InvalidArgument& error) {
     EXPECT_EQ(error.argument(), "parameters.grip_force");
   }
+}
+
+TEST(PouringProcedure, ASourceThatSlipsFromTheGripFailsThePourAtOnceAndPoisonsNothing) {
+  // Half the force whose friction (2 mu F) carries the filled cup: it slips as the lift leaves the table.
+  Pour pour;
+  TempStore store("slip");
+  SimulatedRobot robot(pour.setup.model, pour.setup.situation, pour.material, pour.fill, pour.options(3));
+  PlannerContext context(pour.setup.model);
+  PouringParameters parameters;
+  const double weight = (pour.setup.situation.source.empty_mass + pour.fill) * kGravity;
+  parameters.grip_force = 0.5 * weight / (2.0 * robot.options().grip_friction);
+  std::vector<std::string> sequence;
+  PouringRequest request = pour.request(store.get(), 3);
+  request.on_state = [&](const TraceEntry& e) { sequence.push_back(e.state); };
+  PouringProcedure procedure(robot, context, pour.setup.situation, request, parameters);
+  const PouringResult result = procedure.run();
+  EXPECT_FALSE(result.success);
+  EXPECT_EQ(result.failure, PouringFailure::Execution);
+  EXPECT_EQ(result.failed_state, "pouring/preparation/grasp");
+  EXPECT_EQ(result.reason.rfind("lift: ", 0), 0u) << result.reason;
+  EXPECT_NE(result.reason.find("source slipped from the grip"), std::string::npos) << result.reason;
+  EXPECT_TRUE(robot.truth().slipped);
+  EXPECT_FALSE(robot.holding());
+  EXPECT_EQ(robot.truth().in_receiver, 0.0);
+  // One grasp, no retry; the grip lost the source, so no plan is blamed.
+  EXPECT_EQ(std::count(sequence.begin(), sequence.end(), std::string("grasp")), 1);
+  EXPECT_EQ(find(sequence, "plan_pour"), std::string::npos);
+  EXPECT_TRUE(result.poisoned.empty());
+  EXPECT_EQ((*store).count("grasp"), 0u);
 }
 
 TEST(PouringProcedure, TheNeededTiltIsTurnedOverForAJamElseTheOnsetLeftPlusTheMargin) {

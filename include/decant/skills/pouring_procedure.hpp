@@ -11,7 +11,11 @@
 //
 // Ours beyond the seed: the source is lifted lift_height off the table after grasping and put
 // down from lift_height above its place (the contact with the table is allowed only on those two
-// short paths), and it is put back where it was grasped (after a re-grasp: where it was put).
+// short paths), and it is put back where it was grasped (after a re-grasp: where it was put). A
+// source that leaves the hand while held (the robot no longer holding it after a motion: it
+// slipped from the grip) fails the pour at once as an execution failure (a lost grasp) with the
+// motion's reason: no retry, since no plan starts from where it fell and the same grip would lose
+// it again, and nothing is poisoned, since the grip lost it, not a plan.
 
 #include "decant/learners/experience_store.hpp"
 #include "decant/learners/online_parameter_learner.hpp"
