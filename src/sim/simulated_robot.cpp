@@ -23,8 +23,8 @@ namespace {
 
 /// A trajectory's first waypoint must match the current joints this closely [rad] (issue 5 §3 brief).
 constexpr double kStartTolerance = 1e-3;
-/// A released source counts as standing when its z axis is within this of the vertical [rad]
-/// (see SimulatedRobotOptions::support_tolerance).
+/// A released source counts as standing, and a held one as resting on the table (the grip model),
+/// when its z axis is within this of the vertical [rad] (see SimulatedRobotOptions::support_tolerance).
 constexpr double kUprightTolerance = 0.1;
 /// Finger travel between collision checks while the gripper moves [m] (the 5 mm tool step of
 /// TrajectoryCheckOptions).
@@ -34,7 +34,8 @@ constexpr double kFingerCheckStep = 0.005;
 constexpr double kPouringCheckJointStep = 0.017453292519943295;
 /// A held or standing source may touch the table this deep without it counting as a collision [m]
 /// (ours): the source stands on the table top, and lifting it starts in contact; IK tolerances
-/// (1e-4 m) put it a hair inside.
+/// (1e-4 m) put it a hair inside. A held source at most this far above the table top still rests
+/// on it, so the table, not the grip, carries it (the grip model).
 constexpr double kRestingDepth = 1e-3;
 /// Times closer than this count as equal when cutting motions into control steps [s].
 constexpr double kTimeEpsilon = 1e-9;
@@ -274,16 +275,6 @@ struct SimulatedRobot::Impl {
     return insidePolygon(Eigen::Vector2d(landing.x(), landing.y()), receiver_mouth);
   }
 
-  /// True while a source at `pose` rests on the table, which then carries its weight: frame origin
-  /// over the table, at most kRestingDepth above its top, upright within kUprightTolerance.
-  bool restsOnTable(const Pose& pose) const {
-    const Vec3 p = pose.translation();
-    const bool over = p.x() >= table_box.min().x() && p.x() <= table_box.max().x() &&
-                      p.y() >= table_box.min().y() && p.y() <= table_box.max().y();
-    const double tilt = std::acos(std::clamp(pose.linear().col(2).z(), -1.0, 1.0));
-    return over && p.z() - table_box.max().z() <= kRestingDepth && tilt <= kUprightTolerance;
-  }
-
   /// The grip model (header): the held source at `source`, accelerated by `acceleration`, slips
   /// when its load m |a + g z| exceeds the friction capacity 2 mu F of the two finger contacts; it
   /// is then let go, truth.slipped is set and `slip` says why. False when it slipped.
@@ -361,13 +352,25 @@ struct SimulatedRobot::Impl {
     return distance <= options.grasp_tolerance && std::abs(along) <= 0.5 * from;
   }
 
-  /// True when a source at `pose` stands on the table top.
-  bool standsOnTable(const Pose& pose) const {
+  /// True when a source at `pose` has its frame origin over the table and stands upright within
+  /// kUprightTolerance.
+  bool uprightOverTable(const Pose& pose) const {
     const Vec3 p = pose.translation();
     const bool over = p.x() >= table_box.min().x() && p.x() <= table_box.max().x() &&
                       p.y() >= table_box.min().y() && p.y() <= table_box.max().y();
     const double tilt = std::acos(std::clamp(pose.linear().col(2).z(), -1.0, 1.0));
-    return over && std::abs(p.z() - table_box.max().z()) <= options.support_tolerance && tilt <= kUprightTolerance;
+    return over && tilt <= kUprightTolerance;
+  }
+
+  /// True when a source at `pose` stands on the table top (within support_tolerance of it).
+  bool standsOnTable(const Pose& pose) const {
+    return uprightOverTable(pose) && std::abs(pose.translation().z() - table_box.max().z()) <= options.support_tolerance;
+  }
+
+  /// True while a source at `pose` rests on the table, which then carries its weight: upright over
+  /// it and at most kRestingDepth above its top.
+  bool restsOnTable(const Pose& pose) const {
+    return uprightOverTable(pose) && pose.translation().z() - table_box.max().z() <= kRestingDepth;
   }
 
   /// Closes the fingers onto the source's graspable cylinder and holds it where it stands.
