@@ -152,7 +152,9 @@ TEST(FeatureIndex, TiesRankNewestFirstThenLargerIdAsBruteForce) {
   for (std::size_t i = 0; i < hits.size(); ++i) {
     EXPECT_EQ(hits[i].distance2, 0.0);
     EXPECT_LE(hits[i].id, static_cast<std::int64_t>(3 * FeatureIndex::kLeafSize));
-    if (i > 0) EXPECT_TRUE(ranksBefore(hits[i - 1], hits[i])) << i;
+    if (i > 0) {
+      EXPECT_TRUE(ranksBefore(hits[i - 1], hits[i])) << i;
+    }
   }
 }
 
@@ -163,19 +165,27 @@ TEST(FeatureIndex, SettleRebuildsOnlyWhenTheTailOutgrowsItsShare) {
   FeatureIndex index(3);
   Points points{3, {}, {}, {}};
   std::int64_t id = 0;
-  for (std::size_t i = 0; i < FeatureIndex::kMinTail; ++i) points.add(index, ++id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  for (std::size_t i = 0; i < FeatureIndex::kMinTail; ++i) {
+    ++id;
+    points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  }
   index.settle();
   EXPECT_EQ(index.tailSize(), FeatureIndex::kMinTail);  // not beyond kMinTail yet
-  points.add(index, ++id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  ++id;
+  points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
   index.settle();
   EXPECT_EQ(index.tailSize(), 0u);  // kMinTail + 1 > kMinTail: rebuilt
   const std::size_t tree = index.size();
   ASSERT_EQ(tree, FeatureIndex::kMinTail + 1);
-  for (std::size_t i = 0; i < FeatureIndex::kMinTail; ++i) points.add(index, ++id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  for (std::size_t i = 0; i < FeatureIndex::kMinTail; ++i) {
+    ++id;
+    points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  }
   index.settle();
   EXPECT_EQ(index.tailSize(), FeatureIndex::kMinTail);  // kMinTail > tree / kTailFraction, but not beyond kMinTail
   for (int q = 0; q < 20; ++q) expectSameAnswer(index, points, uniformPoint(rng, 3, 0.0, 1.0), 8);
-  points.add(index, ++id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  ++id;
+  points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
   index.settle();
   EXPECT_EQ(index.tailSize(), 0u);
   EXPECT_EQ(index.size(), points.ids.size());
@@ -183,14 +193,19 @@ TEST(FeatureIndex, SettleRebuildsOnlyWhenTheTailOutgrowsItsShare) {
 
   // A tree large enough that its share, not kMinTail, sets the limit.
   while (index.size() < FeatureIndex::kTailFraction * (FeatureIndex::kMinTail + 100))
-    points.add(index, ++id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+    ++id;
+  points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
   index.rebuild();
   const std::size_t share = index.size() / FeatureIndex::kTailFraction;
   ASSERT_GT(share, FeatureIndex::kMinTail);
-  for (std::size_t i = 0; i < share; ++i) points.add(index, ++id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  for (std::size_t i = 0; i < share; ++i) {
+    ++id;
+    points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  }
   index.settle();
   EXPECT_EQ(index.tailSize(), share);
-  points.add(index, ++id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  ++id;
+  points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
   index.settle();
   EXPECT_EQ(index.tailSize(), 0u);
   for (int q = 0; q < 20; ++q) expectSameAnswer(index, points, uniformPoint(rng, 3, 0.0, 1.0), 8);

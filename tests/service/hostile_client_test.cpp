@@ -315,14 +315,17 @@ TEST_F(HostileClient, AGripTooWeakForTheWeightSlipsAndFails) {
     auto reader = stub_->SimulatePour(&context, r);
     v1::SimulatePourEvent event;
     std::optional<v1::PourResult> result;
-    while (reader->Read(&event))
+    while (reader->Read(&event)) {
       if (event.has_result()) result = event.result();
+    }
     const grpc::Status status = reader->Finish();
     ASSERT_TRUE(status.ok()) << test::describe(status);
     ASSERT_TRUE(result.has_value());
     SCOPED_TRACE("grip force " + std::to_string(force) + " N: " + result->reason());
     EXPECT_EQ(result->success(), force > 1.0);
-    if (force < 1.0) EXPECT_NE(result->reason().find("slip"), std::string::npos);
+    if (force < 1.0) {
+      EXPECT_NE(result->reason().find("slip"), std::string::npos);
+    }
   }
 }
 
