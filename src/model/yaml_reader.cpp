@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
+#include <utility>
 
 namespace decant::detail {
 
@@ -20,6 +22,64 @@ std::string describe(const YAML::Node& node) {
     default: return "nothing";
   }
 }
+
+/// 1-based line of a mark, or 0 when it has none.
+int lineOf(const YAML::Mark& mark) { return mark.is_null() ? 0 : mark.line + 1; }
+
+/// How a mapping key reads in messages and compares with its siblings: the text of a scalar,
+/// the flow form of anything else.
+std::string keyText(const YAML::Node& key) {
+  if (key.IsScalar()) return key.Scalar();
+  YAML::Emitter out;
+  out << YAML::Flow << key;
+  return out.c_str();
+}
+
+/// Refuses a mapping anywhere in the document that repeats a key. yaml-cpp keeps both entries and
+/// answers a lookup with the first, so the second would be dropped without a word. Walks each
+/// collection once (an alias shares its anchor's node, so repeated aliases cost nothing more) and
+/// without recursion, in document order so that the first duplicate is the one reported.
+void requireUniqueKeys(const YAML::Node& root, const std::string& file) {
+  struct Pending {
+    YAML::Node node;
+    std::string path;
+  };
+  std::vector<Pending> stack{{root, ""}};
+  std::unordered_map<std::size_t, std::vector<YAML::Node>> visited;  // by mark position, then identity
+  while (!stack.empty()) {
+    Pending item = std::move(stack.back());
+    stack.pop_back();
+    const YAML::Node& node = item.node;
+    if (!node.IsMap() && !node.IsSequence()) continue;
+    const YAML::Mark mark = node.Mark();
+    if (!mark.is_null()) {
+      auto& same_place = visited[static_cast<std::size_t>(mark.pos)];
+      bool seen = false;
+      for (const YAML::Node& other : same_place) seen = seen || other.is(node);
+      if (seen) continue;
+      same_place.push_back(node);
+    }
+    std::vector<Pending> children;
+    if (node.IsSequence()) {
+      std::size_t index = 0;
+      for (const auto& element : node) children.push_back({element, item.path + "[" + std::to_string(index++) + "]"});
+    } else {
+      std::unordered_map<std::string, int> first_line;
+      for (const auto& entry : node) {
+        const std::string key = keyText(entry.first);
+        const std::string path = item.path.empty() ? key : item.path + "." + key;
+        const int line = lineOf(entry.first.Mark());
+        const auto [first, inserted] = first_line.emplace(key, line);
+        if (!inserted)
+          throw ModelError(file, line, path,
+                           "duplicate key '" + key + "' (first at line " + std::to_string(first->second) + ")");
+        children.push_back({entry.first, path});  // a complex key may hold a mapping itself
+        children.push_back({entry.second, path});
+      }
+    }
+    for (auto child = children.rbegin(); child != children.rend(); ++child) stack.push_back(std::move(*child));
+  }
+}
 }  // namespace
 
 YamlField::YamlField(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
@@ -27,11 +87,14 @@ YamlField::YamlField(YAML::Node node, std::shared_ptr<const std::string> file, s
       read_keys_(std::make_shared<std::set<std::string>>()) {}
 
 YamlField YamlField::parse(const std::string& text, const std::string& file) {
+  YAML::Node root;
   try {
-    return YamlField(YAML::Load(text), std::make_shared<const std::string>(file), "");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw ModelError(file, e.mark.is_null() ? 0 : e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+    throw ModelError(file, lineOf(e.mark), "", "YAML syntax error: " + e.msg);
   }
+  requireUniqueKeys(root, file);
+  return YamlField(root, std::make_shared<const std::string>(file), "");
 }
 
 YamlField YamlField::load(const std::string& path) {

@@ -1,7 +1,8 @@
 #pragma once
 // Strict reading of model YAML (internal to the model layer): every value is checked (finite,
-// positive, unit quaternion), every failure throws ModelError with file, line and field path, and
-// finish() refuses keys that nobody read, so a typo never silently drops a value.
+// positive, unit quaternion), every failure throws ModelError with file, line and field path,
+// parse() refuses a key given twice in one mapping, and finish() refuses keys that nobody read, so
+// a typo never silently drops a value.
 
 #include "decant/model/model_error.hpp"
 #include "decant/model/shape.hpp"
@@ -22,7 +23,8 @@ public:
   /// Wraps `node` found at dotted `path` in `file`.
   YamlField(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
 
-  /// Parses text as a document; throws ModelError with the parser's line on syntax errors.
+  /// Parses text as a document; throws ModelError with the parser's line on syntax errors, and
+  /// with the second occurrence's line when any mapping in it repeats a key.
   static YamlField parse(const std::string& text, const std::string& file);
   /// Reads a file and parses it; throws ModelError when the file cannot be read.
   static YamlField load(const std::string& path);

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <string>
+
 namespace decant {
 namespace {
 
@@ -133,6 +136,54 @@ TEST(ContainerModel, SyntaxErrorsCarryTheLine) {
     EXPECT_GT(e.line(), 0);
     EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos);
   }
+}
+
+/// The full message of the ModelError f throws ("" when it throws none).
+std::string modelErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ModelError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a ModelError";
+  return "";
+}
+
+TEST(ContainerModel, DuplicateKeysAreRefusedAtTheSecondOccurrence) {
+  // yaml-cpp keeps both entries and answers lookups with the first: the second role would be dropped.
+  EXPECT_EQ(modelErrorOf([] { parseContainer(kCup + "role: receiver\n", "cup.yaml"); }),
+            "cup.yaml:18: field 'role': duplicate key 'role' (first at line 2)");
+  // Quoting does not make a key different.
+  EXPECT_EQ(modelErrorOf([] { parseContainer(kCup + "\"role\": receiver\n", "cup.yaml"); }),
+            "cup.yaml:18: field 'role': duplicate key 'role' (first at line 2)");
+  // A nested block mapping.
+  EXPECT_EQ(modelErrorOf([] { parseContainer(edit("  width: 0.07", "  width: 0.07\n  p1: [0, 0, 0.03]"), "cup.yaml"); }),
+            "cup.yaml:9: field 'graspable.p1': duplicate key 'p1' (first at line 6)");
+  // Flow mappings, in a sequence and nested in another flow mapping.
+  EXPECT_EQ(modelErrorOf([] { parseContainer(edit("{name: body, cylinder", "{name: body, name: rim, cylinder"), "cup.yaml"); }),
+            "cup.yaml:12: field 'collision[0].name': duplicate key 'name' (first at line 12)");
+  EXPECT_EQ(modelErrorOf([] { parseContainer(edit("radius: 0.035, segments", "radius: 0.035, radius: 1, segments"), "cup.yaml"); }),
+            "cup.yaml:10: field 'mouth.circle.radius': duplicate key 'radius' (first at line 10)");
+  // Even where no reader looks (the first key no reader knows is refused later, the duplicate first).
+  EXPECT_EQ(modelErrorOf([] { parseContainer(kCup + "notes: {a: 1, a: 2}\n", "cup.yaml"); }),
+            "cup.yaml:18: field 'notes.a': duplicate key 'a' (first at line 18)");
+  // Keys that differ are fine in different mappings.
+  EXPECT_NO_THROW(parseContainer(kCup, "cup.yaml"));
+}
+
+TEST(ContainerModel, AliasesAreWalkedOnceWhenLookingForDuplicates) {
+  // Nine levels of ten aliases each would be 10^9 nodes expanded; every collection is walked once.
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level < 10; ++level) {
+    const std::string previous = "*a" + std::to_string(level - 1);
+    bomb += "a" + std::to_string(level) + ": &a" + std::to_string(level) + " [" + previous;
+    for (int i = 1; i < 10; ++i) bomb += ", " + previous;
+    bomb += "]\n";
+  }
+  expectModelError([&] { parseContainer(bomb, "bomb.yaml"); }, "name", "missing required field");
+  // A duplicate inside an aliased mapping is reported once, at its own line.
+  EXPECT_EQ(modelErrorOf([] { parseContainer("m: &m {k: 1, k: 2}\nn: *m\n", "alias.yaml"); }),
+            "alias.yaml:1: field 'm.k': duplicate key 'k' (first at line 1)");
 }
 
 TEST(ContainerModel, ErrorLinePointsAtTheField) {

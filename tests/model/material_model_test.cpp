@@ -41,6 +41,8 @@ TEST(MaterialModel, RefusesBadValues) {
   test::expectModelError([] { parseMaterial(edit("bulk_density: 850", "bulk_density: -850"), "rice.yaml"); },
                          "bulk_density", "must be positive");
   test::expectModelError([] { parseMaterial(kRice + "grain: 1\n", "rice.yaml"); }, "grain", "unknown field");
+  test::expectModelError([] { parseMaterial(kRice + "bulk_density: 1\n", "rice.yaml"); }, "bulk_density",
+                         "duplicate key 'bulk_density'");
 }
 
 }  // namespace

@@ -93,7 +93,9 @@ TEST(ModelLibrary, SceneCrossReferencesAreChecked) {
     const auto pos = text.find(from);
     ASSERT_NE(pos, std::string::npos) << from;
     text.replace(pos, from.size(), to);
-    dir.write("scenes/bad.yaml", "name: bad" + text.substr(text.find('\n')));
+    const std::string name = "name: iiwa14_default";
+    text.replace(text.find(name), name.size(), "name: bad");
+    dir.write("scenes/bad.yaml", text);
   };
   const ModelLibrary lib(dir.path());
   writeWith("material: rice", "material: gravel");

@@ -54,6 +54,8 @@ TEST(SceneModel, RefusesBadInput) {
                          "table.size", "must be positive");
   test::expectModelError([] { parseScene(edit("material: rice\n", ""), "s.yaml"); }, "material",
                          "missing required field");
+  test::expectModelError([] { parseScene(edit("{name: board, box", "{name: board, name: plank, box"), "s.yaml"); },
+                         "obstacles[0].shapes[0].name", "duplicate key 'name' (first at line 15)");
   test::expectModelError([] { parseScene(edit("[0, 0, 0.1]", "[0, .nan, 0.1]"), "s.yaml"); }, "base.position[1]",
                          "NaN is not allowed");
 }
