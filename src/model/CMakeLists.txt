@@ -1,6 +1,7 @@
 decant_layer(model
   SOURCES
     model_error.cpp
+    model_limits.cpp
     shape.cpp
     yaml_reader.cpp
     robot_model.cpp

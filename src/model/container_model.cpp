@@ -86,22 +86,22 @@ std::vector<Vec3> readMouth(const detail::YamlField& mouth) {
   mouth.finish();
   std::vector<Vec3> out;
   if (points) {
-    for (const auto& p : points->elements()) out.push_back(p.vec3());
+    for (const auto& p : points->elements(mouth.limits().max_points, "points")) out.push_back(p.position());
     requireSimplePolygon(out, *points);
     return out;
   }
   const detail::YamlField& spec = circle ? *circle : *ellipse;
   spec.requireMap();
-  const Vec3 centre = spec.required("center").vec3();
+  const Vec3 centre = spec.required("center").position();
   double rx = 0.0, ry = 0.0;
   if (circle) {
-    rx = ry = spec.required("radius").positive();
+    rx = ry = spec.required("radius").length();
   } else {
-    rx = spec.required("radius_x").positive();
-    ry = spec.required("radius_y").positive();
+    rx = spec.required("radius_x").length();
+    ry = spec.required("radius_y").length();
   }
   long segments = kDefaultMouthSegments;
-  if (auto s = spec.optional("segments")) segments = s->integer(3, 1024);
+  if (auto s = spec.optional("segments")) segments = s->integer(3, static_cast<long>(spec.limits().max_points));
   spec.finish();
   for (long i = 0; i < segments; ++i) {
     const double angle = 2.0 * kPi * static_cast<double>(i) / static_cast<double>(segments);
@@ -116,18 +116,20 @@ InnerGeometry readInner(const detail::YamlField& inner) {
   const auto radius = inner.optional("radius");
   const auto footprint = inner.optional("footprint");
   if ((radius ? 1 : 0) + (footprint ? 1 : 0) != 1) inner.fail("give exactly one of radius, footprint");
-  if (radius) out.radius = radius->positive();
+  if (radius) out.radius = radius->length();
   if (footprint) {
     std::vector<Vec3> as3d;
-    for (const auto& p : footprint->elements()) {
-      const auto xy = p.numbers(2);
-      out.footprint.emplace_back(xy[0], xy[1]);
-      as3d.emplace_back(xy[0], xy[1], 0.0);
+    for (const auto& p : footprint->elements(inner.limits().max_points, "points")) {
+      const auto xy = p.elements();
+      if (xy.size() != 2) p.fail("expected 2 numbers, got " + std::to_string(xy.size()));
+      const Eigen::Vector2d point(xy[0].coordinate(), xy[1].coordinate());
+      out.footprint.push_back(point);
+      as3d.emplace_back(point.x(), point.y(), 0.0);
     }
     requireSimplePolygon(as3d, *footprint);
   }
-  out.height = inner.required("height").positive();
-  out.mouth_opening = inner.required("mouth_opening").positive();
+  out.height = inner.required("height").length();
+  out.mouth_opening = inner.required("mouth_opening").length();
   inner.finish();
   return out;
 }
@@ -141,8 +143,8 @@ ContainerModel readContainer(const detail::YamlField& root) {
   detail::requireNameMatchesFile(name_field, c.name);
   c.role = root.required("role").oneOf({"source", "receiver"}) == "source" ? ContainerRole::Source
                                                                            : ContainerRole::Receiver;
-  (void)root.optional("description");  // free text for people
-  c.empty_mass = root.required("empty_mass").positive();
+  if (auto description = root.optional("description")) (void)description->text();  // free text for people
+  c.empty_mass = root.required("empty_mass").mass();
   if (auto angle = root.optional("initial_pouring_angle_deg")) {
     const double degrees = angle->positive();
     if (degrees >= 180.0) angle->fail("must be below 180 degrees");
@@ -151,9 +153,9 @@ ContainerModel readContainer(const detail::YamlField& root) {
   if (auto grasp = root.optional("graspable")) {
     grasp->requireMap();
     GraspCylinder g;
-    g.p1 = grasp->required("p1").vec3();
-    g.p2 = grasp->required("p2").vec3();
-    g.width = grasp->required("width").positive();
+    g.p1 = grasp->required("p1").position();
+    g.p2 = grasp->required("p2").position();
+    g.width = grasp->required("width").length();
     if ((g.p1 - g.p2).norm() < kMinPointSpacing) grasp->required("p2").fail("p1 and p2 coincide");
     grasp->finish();
     c.graspable = g;
@@ -172,10 +174,12 @@ ContainerModel readContainer(const detail::YamlField& root) {
 
 }  // namespace
 
-ContainerModel loadContainer(const std::string& path) { return readContainer(detail::YamlField::load(path)); }
+ContainerModel loadContainer(const std::string& path, const ModelLimits& limits) {
+  return readContainer(detail::YamlField::load(path, limits));
+}
 
-ContainerModel parseContainer(const std::string& yaml_text, const std::string& source) {
-  return readContainer(detail::YamlField::parse(yaml_text, source));
+ContainerModel parseContainer(const std::string& yaml_text, const std::string& source, const ModelLimits& limits) {
+  return readContainer(detail::YamlField::parse(yaml_text, source, limits));
 }
 
 }  // namespace decant

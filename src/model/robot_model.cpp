@@ -271,9 +271,9 @@ RobotModel loadUrdf(const std::string& urdf_path, const std::string& base_link, 
   return parseUrdf(buffer.str(), urdf_path, base_link, tip_link);
 }
 
-RobotModel loadRobot(const std::string& description_path) {
+RobotModel loadRobot(const std::string& description_path, const ModelLimits& limits) {
   using detail::YamlField;
-  const YamlField root = YamlField::load(description_path);
+  const YamlField root = YamlField::load(description_path, limits);
   root.requireMap();
   const YamlField name_field = root.required("name");
   const std::string name = name_field.string();
@@ -298,8 +298,10 @@ RobotModel loadRobot(const std::string& description_path) {
     if (robot.joints[static_cast<std::size_t>(joint)].type != JointType::Prismatic)
       joint_field.fail("the gripper joint must be prismatic");
     const YamlField opening_field = gripper_field->required("opening");
-    const auto opening = opening_field.numbers(2);
-    if (opening[0] < 0.0 || opening[1] <= opening[0]) opening_field.fail("need 0 <= min < max");
+    const auto opening_items = opening_field.elements();
+    if (opening_items.size() != 2) opening_field.fail("expected 2 numbers, got " + std::to_string(opening_items.size()));
+    const double opening[2] = {opening_items[0].nonNegativeLength(), opening_items[1].nonNegativeLength()};
+    if (opening[1] <= opening[0]) opening_field.fail("need 0 <= min < max");
     gripper.min_opening = opening[0];
     gripper.max_opening = opening[1];
     if (auto per = gripper_field->optional("joint_per_opening")) gripper.joint_per_opening = per->positive();

@@ -26,7 +26,7 @@ SceneModel readScene(const detail::YamlField& root) {
   const auto name_field = root.required("name");
   s.name = name_field.string();
   detail::requireNameMatchesFile(name_field, s.name);
-  (void)root.optional("description");
+  if (auto description = root.optional("description")) (void)description->text();
   s.robot = root.required("robot").string();
   if (auto base = root.optional("base")) {
     base->requireMap();
@@ -39,8 +39,7 @@ SceneModel readScene(const detail::YamlField& root) {
   }
   const auto table = root.required("table");
   table.requireMap();
-  const Vec3 size = table.required("size").vec3();
-  if ((size.array() <= 0.0).any()) table.required("size").fail("table sizes must be positive");
+  const Vec3 size = table.required("size").lengths();
   s.table.name = "table";
   s.table.pose = detail::readPose(table);
   s.table.shapes.push_back(CollisionShape{"top", Shape::box(size.x(), size.y(), size.z()), Pose::Identity()});
@@ -48,13 +47,13 @@ SceneModel readScene(const detail::YamlField& root) {
   s.receiver = readPlaced(root.required("receiver"));
   s.source = readPlaced(root.required("source"));
   s.material = root.required("material").string();
-  s.fill_mass = root.required("fill_mass").nonNegative();
+  s.fill_mass = root.required("fill_mass").nonNegativeMass();
   const auto target = root.required("target_amount");
-  s.target_amount = target.positive();
+  s.target_amount = target.mass();
   if (s.target_amount > s.fill_mass) target.fail("exceeds fill_mass");
   std::set<std::string> names = {"table", "receiver", "source"};
   if (auto obstacles = root.optional("obstacles")) {
-    for (const auto& entry : obstacles->elements()) {
+    for (const auto& entry : obstacles->elements(root.limits().max_objects, "obstacles")) {
       entry.requireMap();
       SceneObject object;
       const auto obstacle_name = entry.required("name");
@@ -74,10 +73,12 @@ SceneModel readScene(const detail::YamlField& root) {
 
 }  // namespace
 
-SceneModel loadScene(const std::string& path) { return readScene(detail::YamlField::load(path)); }
+SceneModel loadScene(const std::string& path, const ModelLimits& limits) {
+  return readScene(detail::YamlField::load(path, limits, detail::LengthBound::Scene));
+}
 
-SceneModel parseScene(const std::string& yaml_text, const std::string& source) {
-  return readScene(detail::YamlField::parse(yaml_text, source));
+SceneModel parseScene(const std::string& yaml_text, const std::string& source, const ModelLimits& limits) {
+  return readScene(detail::YamlField::parse(yaml_text, source, limits, detail::LengthBound::Scene));
 }
 
 double topHeight(const SceneObject& object) {

@@ -2,6 +2,7 @@
 // A container as data: what to grasp, where the mouth is, how it collides, and the inner geometry
 // the flow model needs. Sources are poured from; receivers are poured into (or spread onto).
 
+#include "decant/model/model_limits.hpp"
 #include "decant/model/shape.hpp"
 
 #include <optional>
@@ -45,9 +46,11 @@ struct ContainerModel {
   Vec3 mouthCentre() const;
 };
 
-/// Loads one container YAML; throws ModelError naming file, line and field.
-ContainerModel loadContainer(const std::string& path);
-/// Parses container YAML text; `source` names it in messages.
-ContainerModel parseContainer(const std::string& yaml_text, const std::string& source);
+/// Loads one container YAML; throws ModelError naming file, line and field, also for a value
+/// beyond `limits` (lengths up to limits.max_length), and InvalidArgument for invalid limits.
+ContainerModel loadContainer(const std::string& path, const ModelLimits& limits = {});
+/// Parses container YAML text; `source` names it in messages. See loadContainer.
+ContainerModel parseContainer(const std::string& yaml_text, const std::string& source,
+                              const ModelLimits& limits = {});
 
 }  // namespace decant

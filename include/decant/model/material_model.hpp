@@ -1,6 +1,8 @@
 #pragma once
 // A pourable material as data (granular, powder or liquid) for the flow model.
 
+#include "decant/model/model_limits.hpp"
+
 #include <string>
 
 namespace decant {
@@ -22,9 +24,11 @@ struct MaterialModel {
   double viscosity = 0.0;      ///< Dynamic viscosity for liquids [Pa s]; 0 for solids.
 };
 
-/// Loads one material YAML; throws ModelError naming file, line and field.
-MaterialModel loadMaterial(const std::string& path);
-/// Parses material YAML text; `source` names it in messages.
-MaterialModel parseMaterial(const std::string& yaml_text, const std::string& source);
+/// Loads one material YAML; throws ModelError naming file, line and field, also for a value beyond
+/// `limits` (density, viscosity, friction, the grain diameter up to limits.max_length), and
+/// InvalidArgument for invalid limits.
+MaterialModel loadMaterial(const std::string& path, const ModelLimits& limits = {});
+/// Parses material YAML text; `source` names it in messages. See loadMaterial.
+MaterialModel parseMaterial(const std::string& yaml_text, const std::string& source, const ModelLimits& limits = {});
 
 }  // namespace decant

@@ -3,6 +3,7 @@
 // move (base link to tool frame), the gripper and the extra allowed collision pairs. Loaded from a
 // robot description (YAML naming a URDF) or from a bare URDF with base and tip given.
 
+#include "decant/model/model_limits.hpp"
 #include "decant/model/shape.hpp"
 
 #include <optional>
@@ -92,7 +93,9 @@ RobotModel loadUrdf(const std::string& urdf_path, const std::string& base_link, 
 /// Parses URDF text (source names it in messages); see loadUrdf.
 RobotModel parseUrdf(const std::string& urdf_text, const std::string& source, const std::string& base_link,
                      const std::string& tip_link);
-/// Loads a robot description YAML (see README "Robots"): URDF path relative to the YAML, chain, gripper.
-RobotModel loadRobot(const std::string& description_path);
+/// Loads a robot description YAML (see README "Robots"): URDF path relative to the YAML, chain,
+/// gripper. The description's own values are held to `limits` (the gripper opening up to
+/// limits.max_length, names, counts); the URDF is not (the collision worlds bound its geometry).
+RobotModel loadRobot(const std::string& description_path, const ModelLimits& limits = {});
 
 }  // namespace decant

@@ -2,6 +2,7 @@
 // A pouring situation as data: which robot where, the table, the receiver and the source with
 // their poses, extra obstacles, the material and the target amount.
 
+#include "decant/model/model_limits.hpp"
 #include "decant/model/shape.hpp"
 
 #include <Eigen/Core>
@@ -45,9 +46,11 @@ struct SceneModel {
   std::vector<SceneObject> obstacles;    ///< Further obstacles.
 };
 
-/// Loads one scene YAML; throws ModelError naming file, line and field.
-SceneModel loadScene(const std::string& path);
-/// Parses scene YAML text; `source` names it in messages.
-SceneModel parseScene(const std::string& yaml_text, const std::string& source);
+/// Loads one scene YAML; throws ModelError naming file, line and field, also for a value beyond
+/// `limits` (lengths and coordinates up to limits.max_scene_length, masses, counts, names), and
+/// InvalidArgument for invalid limits.
+SceneModel loadScene(const std::string& path, const ModelLimits& limits = {});
+/// Parses scene YAML text; `source` names it in messages. See loadScene.
+SceneModel parseScene(const std::string& yaml_text, const std::string& source, const ModelLimits& limits = {});
 
 }  // namespace decant
