@@ -1,6 +1,6 @@
 // ModelLimits: every length, mass, count and name a model reader takes is bounded, in containers,
-// materials, scenes and robot descriptions alike, and the bounds are checked themselves (issue 21:
-// a hostile client's inline container with a 1e100 m cylinder or a 60 KB name).
+// materials, scenes and robot descriptions alike, and the bounds are checked themselves (a hostile
+// client's inline container with a 1e100 m cylinder or a 60 KB name was accepted before).
 #include "decant/core/error.hpp"
 #include "decant/model/container_model.hpp"
 #include "decant/model/material_model.hpp"
