@@ -1,6 +1,7 @@
 decant_layer(collision
   SOURCES
     allowed_collision_matrix.cpp
+    collision_limits.cpp
     collision_world.cpp
     trajectory_check.cpp
     collision_scene.cpp

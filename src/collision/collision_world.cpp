@@ -1,5 +1,6 @@
 #include "decant/collision/collision_world.hpp"
 
+#include "decant/collision/collision_limits.hpp"
 #include "decant/core/error.hpp"
 #include "decant/kinematics/kinematic_data.hpp"
 
@@ -92,18 +93,6 @@ struct ShapePair {
   int body_b;
 };
 
-/// True when every dimension the shape type uses is finite and positive (a capsule's length may be 0).
-bool hasValidSize(const Shape& shape) {
-  if (!shape.size.allFinite()) return false;
-  switch (shape.type) {
-    case Shape::Type::Box: return (shape.size.array() > 0.0).all();
-    case Shape::Type::Sphere: return shape.radius() > 0.0;
-    case Shape::Type::Cylinder: return shape.radius() > 0.0 && shape.length() > 0.0;
-    case Shape::Type::Capsule: return shape.radius() > 0.0 && shape.length() >= 0.0;
-  }
-  return false;
-}
-
 /// The FCL geometry of a primitive, with its local AABB computed once (clones share it read-only).
 std::shared_ptr<fcl::CollisionGeometryd> makeGeometry(const Shape& shape) {
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
@@ -129,15 +118,17 @@ std::shared_ptr<fcl::CollisionGeometryd> makeGeometry(const Shape& shape) {
 void buildShapes(Body& body, const char* shapes_argument) {
   body.shapes.clear();
   body.shapes.reserve(body.source.size());
+  const std::string owner = (body.kind == BodyKind::Link ? "link '" : "object '") + body.name + "'";
   for (const CollisionShape& source : body.source) {
-    require(hasValidSize(source.shape), shapes_argument,
-            "shape '" + source.name + "' of '" + body.name + "' has a non-positive or non-finite size");
-    requireValidPose(source.origin, shapes_argument);
+    requireCollidableShape(source, owner, shapes_argument);
     ShapeInstance instance;
     instance.name = source.name;
     instance.shape = source.shape.inflated(body.padding, body.scale);
     instance.origin = source.origin;
     if (body.scale != 1.0) instance.origin.translation() *= body.scale;
+    if (body.padding != 0.0 || body.scale != 1.0)  // what FCL is given must meet the bound too
+      requireCollidableShape(CollisionShape{source.name, instance.shape, instance.origin},
+                             owner + " (padded and scaled)", shapes_argument);
     instance.object = std::make_unique<fcl::CollisionObjectd>(makeGeometry(instance.shape));
     body.shapes.push_back(std::move(instance));
   }
@@ -220,7 +211,7 @@ struct CollisionWorld::Impl {
   Body makeStatic(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose,
                   double padding, double scale) {
     requireNewObjectName(name);
-    requireValidPose(pose, "pose");
+    requireCollidablePose(pose, "pose");
     requirePadding(padding, scale);
     Body body;
     body.name = name;
@@ -428,7 +419,7 @@ CollisionWorld CollisionWorld::clone() const {
 const KinematicModel& CollisionWorld::model() const { return *impl_->model; }
 
 void CollisionWorld::setBasePose(const Pose& base_pose) {
-  requireValidPose(base_pose, "base_pose");
+  requireCollidablePose(base_pose, "base_pose");
   impl_->base = base_pose;
   impl_->placeMoving();
 }
@@ -442,7 +433,7 @@ void CollisionWorld::addObject(const std::string& name, const std::vector<Collis
 void CollisionWorld::setObjectPose(const std::string& name, const Pose& pose) {
   Body& body = impl_->bodies[static_cast<std::size_t>(impl_->objectIndex(name, "name"))];
   require(body.kind == BodyKind::Static, "name", "object '" + name + "' is attached; detach it first");
-  requireValidPose(pose, "pose");
+  requireCollidablePose(pose, "pose");
   body.pose = pose;
   impl_->place(body);
 }
@@ -506,7 +497,7 @@ void CollisionWorld::attachObject(const std::string& name, const std::vector<Col
   for (const std::string& touch : touch_links) {
     require(robot.findLink(touch) >= 0, "touch_links", "no robot link named '" + touch + "'");
   }
-  requireValidPose(pose_in_link, "pose_in_link");
+  requireCollidablePose(pose_in_link, "pose_in_link");
   addObject(name, shapes, impl_->linkWorld(robot.findLink(link)) * pose_in_link, padding);
   attachObject(name, link, touch_links);
 }

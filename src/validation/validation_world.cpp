@@ -16,6 +16,7 @@
 
 #include "decant/validation/validation_world.hpp"
 
+#include "decant/collision/collision_limits.hpp"
 #include "decant/core/error.hpp"
 #include "decant/kinematics/kinematic_data.hpp"
 
@@ -137,18 +138,6 @@ struct BodyPairFilter final : btOverlapFilterCallback {
   }
 };
 
-/// True when every dimension the shape type uses is finite and positive (a capsule's length may be 0).
-bool hasValidSize(const Shape& shape) {
-  if (!shape.size.allFinite()) return false;
-  switch (shape.type) {
-    case Shape::Type::Box: return (shape.size.array() > 0.0).all();
-    case Shape::Type::Sphere: return shape.radius() > 0.0;
-    case Shape::Type::Cylinder: return shape.radius() > 0.0 && shape.length() > 0.0;
-    case Shape::Type::Capsule: return shape.radius() > 0.0 && shape.length() >= 0.0;
-  }
-  return false;
-}
-
 /// Distance between two axis-aligned boxes (0 when they overlap): a lower bound on shape distance.
 double aabbDistance(const btVector3& min_a, const btVector3& max_a, const btVector3& min_b, const btVector3& max_b) {
   double squared = 0.0;
@@ -205,16 +194,18 @@ struct ValidationWorld::Impl {
   /// names the shapes in errors.
   void buildEntries(Body& body, const std::vector<CollisionShape>& shapes, double padding, double scale,
                     const char* argument) {
+    const std::string owner = (body.kind == BodyKind::Link ? "link '" : "object '") + body.name + "'";
     for (const CollisionShape& s : shapes) {
-      require(hasValidSize(s.shape), argument,
-              "shape '" + s.name + "' of '" + body.name + "' has a non-positive or non-finite size");
-      requireValidPose(s.origin, argument);
+      requireCollidableShape(s, owner, argument);
       auto entry = std::make_unique<ShapeEntry>();
       entry->body = &body;
       entry->name = s.name;
       entry->origin = s.origin;
       entry->origin.translation() *= scale;  // the object scales about its own frame
-      entry->shape = makeBulletShape(s.shape.inflated(padding, scale));
+      const Shape inflated = s.shape.inflated(padding, scale);
+      if (padding != 0.0 || scale != 1.0)  // what Bullet is given must meet the bound too
+        requireCollidableShape(CollisionShape{s.name, inflated, entry->origin}, owner + " (padded and scaled)", argument);
+      entry->shape = makeBulletShape(inflated);
       entry->object = std::make_unique<btCollisionObject>();
       entry->object->setCollisionShape(entry->shape.get());
       entry->object->setUserPointer(entry.get());
@@ -477,7 +468,7 @@ ValidationWorld::~ValidationWorld() = default;
 const KinematicModel& ValidationWorld::model() const { return *impl_->model; }
 
 void ValidationWorld::setBasePose(const Pose& base_pose) {
-  requireValidPose(base_pose, "base_pose");
+  requireCollidablePose(base_pose, "base_pose");
   impl_->base_pose = base_pose;
   impl_->placeRobot();
 }
@@ -486,7 +477,7 @@ void ValidationWorld::addObject(const std::string& name, const std::vector<Colli
                                 double padding, double scale) {
   Impl& w = *impl_;
   w.requireNewName(name);
-  requireValidPose(pose, "pose");
+  requireCollidablePose(pose, "pose");
   require(std::isfinite(padding) && padding >= 0.0, "padding", "must be finite and >= 0");
   require(std::isfinite(scale) && scale > 0.0, "scale", "must be finite and > 0");
   auto body = std::make_unique<Body>();
@@ -501,7 +492,7 @@ void ValidationWorld::addObject(const std::string& name, const std::vector<Colli
 void ValidationWorld::setObjectPose(const std::string& name, const Pose& pose) {
   Impl& w = *impl_;
   Body& body = w.object(name);
-  requireValidPose(pose, "pose");
+  requireCollidablePose(pose, "pose");
   if (body.kind != BodyKind::Static)
     throw InvalidArgument("name", "object '" + name + "' is attached to a link; detach it before moving it");
   body.pose = pose;
@@ -548,7 +539,7 @@ void ValidationWorld::attachObject(const std::string& name, const std::vector<Co
   w.requireNewName(name);
   const int link_index = w.robot().findLink(link);
   if (link_index < 0) throw InvalidArgument("link", "no robot link named '" + link + "'");
-  requireValidPose(pose_in_link, "pose_in_link");
+  requireCollidablePose(pose_in_link, "pose_in_link");
   w.requireLinks(touch_links, "touch_links");
   require(std::isfinite(padding) && padding >= 0.0, "padding", "must be finite and >= 0");
   auto body = std::make_unique<Body>();

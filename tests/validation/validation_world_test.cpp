@@ -3,6 +3,8 @@
 
 #include "decant/validation/validation_world.hpp"
 
+#include "../collision/surface_probes.hpp"
+#include "decant/collision/collision_limits.hpp"
 #include "decant/collision/collision_world.hpp"
 #include "decant/core/random.hpp"
 #include "validation_test_util.hpp"
@@ -11,7 +13,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
+#include <string>
+#include <vector>
 
 namespace decant {
 namespace {
@@ -326,6 +331,87 @@ TEST(ValidationWorld, ErrorsNameTheArgument) {
   test::expectInvalidArgument([&] { ValidationWorld w(nullptr); }, "model");
   // A failed call leaves the world usable.
   EXPECT_FALSE(world.inCollision(q2(0.0, 0.0)));
+}
+
+// ---- the collision worlds' bounds (collision_limits.hpp) ----
+
+/// The message of the InvalidArgument f throws ("" when none), after checking that it names `argument`.
+std::string invalidArgumentOf(const std::function<void()>& f, const std::string& argument) {
+  try {
+    f();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), argument) << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "expected InvalidArgument naming '" << argument << "'";
+  return "";
+}
+
+TEST(ValidationWorldLimits, RefusesAHugeCylinderAroundTheRobot) {
+  // The cylinder (Bullet misses contacts already with shapes of 1e20 m).
+  ValidationWorld world(test::probeRobot(Shape::sphere(0.05)));
+  world.setState(q1(0.0));
+  const std::string message =
+      invalidArgumentOf([&] { world.addObject("x", {named("y", Shape::cylinder(1e100, 1.0))}, Pose::Identity()); },
+                        "shapes");
+  EXPECT_NE(message.find("object 'x' shape 'y': cylinder radius 1e+100 m beyond the collision worlds' bound 1000 m"),
+            std::string::npos)
+      << message;
+  EXPECT_FALSE(world.hasObject("x"));
+  world.addObject("x", {named("y", Shape::cylinder(kMaxCollisionSize, 1.0))}, Pose::Identity());
+  EXPECT_TRUE(world.inCollision());
+}
+
+TEST(ValidationWorldLimits, RefusesPosesPaddingAndLinksBeyondTheBounds) {
+  ValidationWorld world(test::probeRobot(Shape::sphere(0.05)));
+  const std::vector<CollisionShape> ball = {named("b", Shape::sphere(0.1))};
+  invalidArgumentOf([&] { world.addObject("far", ball, at(2e4, 0, 0)); }, "pose");
+  invalidArgumentOf([&] { world.addObject("far", {named("b", Shape::sphere(0.1), at(0, 0, 1e5))}, Pose::Identity()); },
+                    "shapes");
+  EXPECT_FALSE(world.hasObject("far"));
+  world.addObject("ball", ball, at(1, 0, 0));
+  invalidArgumentOf([&] { world.setObjectPose("ball", at(0, 1e300, 0)); }, "pose");
+  invalidArgumentOf([&] { world.setBasePose(at(-1e5, 0, 0)); }, "base_pose");
+  invalidArgumentOf([&] { world.attachObject("held", ball, "probe", at(0, 0, 2e4), {}); }, "pose_in_link");
+  EXPECT_FALSE(world.hasObject("held"));
+  const std::string padded = invalidArgumentOf(
+      [&] { world.addObject("wide", {named("w", Shape::sphere(kMaxCollisionSize))}, at(0, 0, 0), 0.5); }, "shapes");
+  EXPECT_NE(padded.find("object 'wide' (padded and scaled) shape 'w': sphere radius 1000.5 m beyond"), std::string::npos)
+      << padded;
+  invalidArgumentOf([&] { world.addObject("grown", ball, at(0, 0, 0), 0.0, 1e5); }, "shapes");
+  EXPECT_FALSE(world.hasObject("grown"));
+  EXPECT_TRUE(world.inCollision(q1(1.0)));  // the probe in the ball, which stayed where it was
+  EXPECT_FALSE(world.inCollision(q1(-1.0)));
+  const std::string link =
+      invalidArgumentOf([] { ValidationWorld w(test::probeRobot(Shape::capsule(1e9, 0.1))); }, "model");
+  EXPECT_NE(link.find("link 'probe' shape 'probe': capsule radius 1e+09 m beyond"), std::string::npos) << link;
+}
+
+TEST(ValidationWorldLimits, JudgesShapesAtTheBoundAsAtTableScale) {
+  // What sets kMaxCollisionSize: probes reaching 1 mm into boxes, spheres, cylinders and capsules
+  // of that size, or stopping 1 mm short, at random orientations and surface points, then all of
+  // it moved near the coordinate bound. Bullet's GJK errs by about 1e-7 of the size on cylinders:
+  // measured before the worlds refused larger shapes, it missed about one 1 mm contact in 3000 at
+  // 1e4 m and a few 0.1 mm ones in 3000 from 1e3 m on.
+  constexpr double kDepth = 1e-3;
+  constexpr int kProbes = 150;
+  const std::vector<Shape> probes = {Shape::box(0.1, 0.08, 0.06), Shape::sphere(0.05), Shape::cylinder(0.05, 0.1),
+                                     Shape::capsule(0.04, 0.1)};
+  const double size = kMaxCollisionSize;
+  const std::vector<Shape> bigs = {Shape::box(size, size, size), Shape::sphere(size), Shape::cylinder(size, size),
+                                   Shape::capsule(size, size)};
+  const Vec3 far_off = Vec3::Constant(0.8 * kMaxCollisionCoordinate);
+  std::uint64_t seed = 2100;
+  for (const Shape& probe : probes) {
+    ValidationWorld world(test::probeRobot(probe));
+    for (const Shape& big : bigs) {
+      for (const Vec3& offset : {Vec3(Vec3::Zero()), far_off}) {
+        const test::ProbeCounts counts = test::probeSurface(world, probe, big, kProbes, kDepth, kDepth, ++seed, offset);
+        EXPECT_EQ(counts.missed, 0) << toString(probe.type) << " into " << toString(big.type) << " off " << offset.x();
+        EXPECT_EQ(counts.phantom, 0) << toString(probe.type) << " near " << toString(big.type) << " off " << offset.x();
+      }
+    }
+  }
 }
 
 // ---- agreement with the FCL planning world on the shipped scene ----

@@ -17,7 +17,9 @@
 
 namespace decant {
 
-/// A collision world of one robot and named objects. Not thread-safe: one per thread.
+/// A collision world of one robot and named objects. Not thread-safe: one per thread. Every shape
+/// and pose given to a world (the robot's links, objects, attachments, the base pose) is held to
+/// collision_limits.hpp's bounds and refused with InvalidArgument beyond them.
 class CollisionScene {
 public:
   virtual ~CollisionScene() = default;
@@ -30,7 +32,8 @@ public:
   /// a scene whose names repeat or clash, or whose shapes a world refuses, adds nothing (throws
   /// InvalidArgument). The same for every world: it is built from addObject and setBasePose.
   void addScene(const SceneModel& scene, const ModelLibrary& library, double padding = 0.0);
-  /// Adds a static object of named shapes at a world pose; throws InvalidArgument on a duplicate name.
+  /// Adds a static object of named shapes at a world pose; throws InvalidArgument on a duplicate
+  /// name, or a shape (padded and scaled) or pose beyond the worlds' bounds.
   virtual void addObject(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose,
                          double padding = 0.0, double scale = 1.0) = 0;
   /// Moves a static object.
