@@ -49,7 +49,7 @@ set_tests_properties(cli.plan_spreading_polygon PROPERTIES
   PASS_REGULAR_EXPRESSION "plan spreading: SUCCESS.*over: --polygon.*cycles: [1-9]" ENVIRONMENT "${cli_env}")
 
 # Bad input: the file, field or option is named; the exit code says which kind of error.
-decant_cli_expect(cli.plan_bad_scene_file 3 "bad_scene\\.yaml:5: field 'table\\.size'"
+decant_cli_expect(cli.plan_bad_scene_file 3 "bad_scene\\.yaml:5: field 'table\\.size\\[1\\]'"
   plan grasp --scene ${cli_data}/bad_scene.yaml)
 decant_cli_expect(cli.plan_missing_scene_file 3 "no_such_scene\\.yaml"
   plan grasp --scene ${CMAKE_CURRENT_BINARY_DIR}/no_such_scene.yaml)
