@@ -12,8 +12,8 @@ namespace decant {
 /// What the model readers (containers, materials, scenes, robot descriptions) accept at most.
 struct ModelLimits {
   /// Every length, coordinate, radius and size of a container, a material or a robot description,
-  /// in the model's own frame [m]: a container beyond 10 m is no container (the largest shipped
-  /// one, receiver_plate, spans 0.26 m).
+  /// in the model's own frame [m]: a container beyond 10 m is no container (every shipped one
+  /// lies within 0.27 m of its frame; bottle_tall is 0.264 m tall).
   double max_length = 10.0;
   /// Every length and coordinate of a scene, in the world frame [m]: a room, not a site; the
   /// service's ServiceLimits::max_coordinate is the same 100 m.
