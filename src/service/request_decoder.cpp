@@ -591,7 +591,7 @@ private:
         try {
           // Named without a ".yaml" extension: the model readers require a file's name to match
           // the model's, which an inline text has no reason to.
-          return parseContainer(m.yaml(), path + " (inline)");
+          return parseContainer(m.yaml(), path + " (inline)", inlineModelLimits(limits_));
         } catch (const ModelError& e) {
           std::string where = e.line() > 0 ? "line " + std::to_string(e.line()) : std::string();
           if (!e.field().empty()) where += (where.empty() ? "" : ", ") + std::string("field '") + quotedText(e.field()) + "'";

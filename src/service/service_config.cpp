@@ -1,5 +1,7 @@
 #include "decant/service/service_config.hpp"
 
+#include "decant/collision/collision_limits.hpp"
+
 #include "decant/core/error.hpp"
 
 #include "yaml_reader.hpp"
@@ -44,6 +46,9 @@ const std::vector<LimitField>& limitFields() {
       {"max_yaml_bytes", &ServiceLimits::max_yaml_bytes, nullptr, nullptr, kMaxRequestBytes},
       {"max_coordinate", nullptr, &ServiceLimits::max_coordinate, nullptr, 0},
       {"max_robot_seconds", nullptr, &ServiceLimits::max_robot_seconds, nullptr, 0},
+      {"max_model_length", nullptr, &ServiceLimits::max_model_length, nullptr, 0},
+      {"max_model_mass", nullptr, &ServiceLimits::max_model_mass, nullptr, 0},
+      {"max_model_points", &ServiceLimits::max_model_points, nullptr, nullptr, 100000},
   };
   return fields;
 }
@@ -143,6 +148,23 @@ void requireValidServiceConfig(const ServiceConfig& config) {
   }
   require(config.limits.default_deadline_seconds <= config.limits.max_deadline_seconds,
           "config.limits.default_deadline_seconds", "must not exceed max_deadline_seconds");
+  // What a request may describe must stay within what the collision worlds judge correctly.
+  require(2.0 * config.limits.max_coordinate <= kMaxCollisionSize, "config.limits.max_coordinate",
+          "must be at most " + std::to_string(kMaxCollisionSize / 2.0) +
+              " m (obstacle sizes reach twice it; the collision worlds' bound is " + std::to_string(kMaxCollisionSize) +
+              " m)");
+  require(config.limits.max_model_length <= kMaxCollisionSize, "config.limits.max_model_length",
+          "must be at most the collision worlds' bound " + std::to_string(kMaxCollisionSize) + " m");
+}
+
+ModelLimits inlineModelLimits(const ServiceLimits& limits) {
+  ModelLimits m;
+  m.max_length = limits.max_model_length;
+  m.max_mass = limits.max_model_mass;
+  m.max_points = limits.max_model_points;
+  m.max_shapes = limits.max_shapes;
+  m.max_name_bytes = limits.max_text_bytes;
+  return m;
 }
 
 }  // namespace decant

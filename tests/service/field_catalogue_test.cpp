@@ -3,8 +3,10 @@
 // an oversized string, a wrong-length or oversized repeated field, an unknown enum, an out-of-range
 // named parameter), sent over gRPC to one real server on loopback. Every answer must be a refusal,
 // INVALID_ARGUMENT naming the field (or its parent message), under 1 KB; the store must hold
-// nothing from a refused request. The mutations are derived from the request descriptors by
-// reflection, so a field added to planning.proto is covered without editing this test.
+// nothing from a refused request. Every number of the inline container models is replaced in turn
+// by values no model may hold (1e308, 1e100, -1e100, NaN, +-Inf). The mutations are derived from
+// the request descriptors by reflection, so a field added to planning.proto is covered without
+// editing this test.
 
 #include "malformed_requests.hpp"
 
@@ -24,6 +26,7 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -329,6 +332,46 @@ private:
   std::vector<Mutation> out_;
 };
 
+/// The numbers of a YAML text: (offset, length) of every token that starts after a space, '[', ','
+/// or '{' and reads as a number.
+std::vector<std::pair<std::size_t, std::size_t>> numberTokens(const std::string& text) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const bool starts = std::isdigit(static_cast<unsigned char>(c)) || (c == '-' && i + 1 < text.size() &&
+                                                                       std::isdigit(static_cast<unsigned char>(text[i + 1])));
+    if (!starts || (i > 0 && std::string(" [,{").find(text[i - 1]) == std::string::npos)) continue;
+    std::size_t j = i + 1;
+    while (j < text.size() && std::string("0123456789.eE+-").find(text[j]) != std::string::npos) ++j;
+    out.emplace_back(i, j - i);
+    i = j;
+  }
+  return out;
+}
+
+/// Every number of the inline container texts replaced, in turn, by values no model may hold, in
+/// a PlanGrasp of the shipped scene: refused naming the inline field.
+std::vector<Mutation> inlineModelMutations() {
+  std::vector<Mutation> out;
+  const std::vector<std::string> texts = inlineContainerTexts();
+  for (std::size_t t = 0; t < texts.size(); ++t) {
+    const std::string role = t == 0 ? "source" : "receiver";
+    for (const auto& [offset, length] : numberTokens(texts[t]))
+      for (const std::string value : {"1e308", "1e100", "-1e100", ".nan", ".inf", "-.inf"}) {
+        std::string text = texts[t];
+        text.replace(offset, length, value);
+        auto request = std::make_shared<v1::PlanGraspRequest>();
+        request->mutable_situation()->set_scene("iiwa14_default");
+        v1::ContainerRef* ref = role == "source" ? request->mutable_situation()->mutable_source()
+                                                 : request->mutable_situation()->mutable_receiver();
+        ref->set_yaml(text);
+        request->mutable_options()->mutable_budget()->set_max_evaluations(100);
+        out.push_back({"PlanGrasp", request, "situation." + role + ".yaml", "inline_model " + value});
+      }
+  }
+  return out;
+}
+
 std::chrono::system_clock::time_point deadline() { return std::chrono::system_clock::now() + std::chrono::seconds(60); }
 
 TEST(FieldCatalogue, EveryInvalidValueOfEveryFieldIsRefusedNamingIt) {
@@ -348,6 +391,9 @@ TEST(FieldCatalogue, EveryInvalidValueOfEveryFieldIsRefusedNamingIt) {
       ASSERT_NO_THROW(decodeRequest(test::defaultDecoder(), method, *base.request)) << method << " base " << seed;
       for (Mutation& m : Catalogue(method, *base.request, config.limits).mutations()) mutations.push_back(std::move(m));
     }
+  const std::vector<Mutation> inline_models = inlineModelMutations();
+  ASSERT_GT(inline_models.size(), 100u);
+  mutations.insert(mutations.end(), inline_models.begin(), inline_models.end());
   ASSERT_GT(mutations.size(), 1000u);
   const std::size_t stored_before = store->count();
 

@@ -2,6 +2,8 @@
 // The configuration of `decant serve` (a YAML file, docs/service.md): where to listen, how many
 // planning workers, the experience store, TLS and a bearer token, and the request limits.
 
+#include "decant/model/model_limits.hpp"
+
 #include <cstddef>
 #include <string>
 
@@ -24,7 +26,14 @@ struct ServiceLimits {
   std::size_t max_allowed_contacts = 64;    ///< Allowed contact pairs per path request.
   std::size_t max_text_bytes = 4096;        ///< Names, reasons and other strings.
   std::size_t max_yaml_bytes = 65536;       ///< An inline container model.
-  double max_coordinate = 100.0;            ///< |position component| at most [m]: beyond this it is no room a robot is in.
+  /// |position component| at most [m]: beyond this it is no room a robot is in. Sizes of obstacle
+  /// shapes may reach twice it, which must stay within the collision worlds' kMaxCollisionSize.
+  double max_coordinate = 100.0;
+  /// An inline container's lengths, radii and coordinates in its own frame at most [m]
+  /// (ModelLimits::max_length); its names are held to max_text_bytes and its shapes to max_shapes.
+  double max_model_length = 10.0;
+  double max_model_mass = 100.0;            ///< An inline container's masses at most [kg] (ModelLimits::max_mass).
+  std::size_t max_model_points = 1024;      ///< Points of an inline container's polygons and sequences (ModelLimits::max_points).
   double max_robot_seconds = 3600.0;        ///< Longest simulated procedure SimulatePour may run [s].
 };
 
@@ -39,6 +48,9 @@ struct ServiceConfig {
   std::string bearer_token;               ///< When set, every call must send "authorization: Bearer TOKEN".
   ServiceLimits limits;
 };
+
+/// The limits an inline container model is read with under `limits`.
+ModelLimits inlineModelLimits(const ServiceLimits& limits);
 
 /// Reads a configuration file; throws ModelError naming the file, line and field for a bad value or
 /// an unknown key, and Error when the file cannot be read. An empty file (or comments only) gives
