@@ -92,7 +92,7 @@ protected:
   std::unique_ptr<v1::PlanningService::Stub> stub_;
 };
 
-// §1: a cup whose collision cylinder has radius 1e100 was planned around as if it were 3.5 cm.
+// issue 21 §1: a cup whose collision cylinder has radius 1e100 was planned around as if it were 3.5 cm.
 TEST_F(HostileClient, AbsurdInlineContainerSizesAreRefused) {
   for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
            {"cylinder: {radius: 0.035", "cylinder: {radius: 1e100"},
@@ -110,7 +110,7 @@ TEST_F(HostileClient, AbsurdInlineContainerSizesAreRefused) {
   }
 }
 
-// §2: a 2000-byte name of control bytes came back RESOURCE_EXHAUSTED (metadata too large).
+// issue 21 §2: a 2000-byte name of control bytes came back RESOURCE_EXHAUSTED (metadata too large).
 TEST_F(HostileClient, RefusalsQuoteAShortEscapedPrefix) {
   v1::PlanGraspRequest r = sceneGrasp();
   r.mutable_situation()->set_scene(std::string(2000, '\x01'));
@@ -134,7 +134,7 @@ TEST_F(HostileClient, RefusalsQuoteAShortEscapedPrefix) {
   EXPECT_LT(parameter.error_message().size(), 1024u);
 }
 
-// §3: fields a call does not use were never validated.
+// issue 21 §3: fields a call does not use were never validated.
 TEST_F(HostileClient, FieldsACallIgnoresAreValidatedOrRefused) {
   v1::PlanSpreadingRequest spreading;
   for (const auto& [x, y] : std::vector<std::pair<double, double>>{{0, 0}, {0.1, 0}, {0.1, 0.1}, {0, 0.1}}) {
@@ -168,7 +168,7 @@ TEST_F(HostileClient, FieldsACallIgnoresAreValidatedOrRefused) {
   EXPECT_EQ(store_->count(), stored);
 }
 
-// §4: an outcome whose parts are for different robots was stored.
+// issue 21 §4: an outcome whose parts are for different robots was stored.
 TEST_F(HostileClient, OutcomesMixingRobotsAreRefused) {
   for (const auto& [outer, inner] : std::vector<std::pair<std::string, std::string>>{
            {"iiwa14_default", "pr2_left_default"}, {"pr2_left_default", "iiwa14_default"}}) {
@@ -188,7 +188,7 @@ TEST_F(HostileClient, OutcomesMixingRobotsAreRefused) {
   EXPECT_EQ(store_->count(), 0u);
 }
 
-// §5: a query whose own budget ran out in the queue got DEADLINE_EXCEEDED, the client's code.
+// issue 21 §5: a query whose own budget ran out in the queue got DEADLINE_EXCEEDED, the client's code.
 TEST_F(HostileClient, AQueryTimingOutInTheQueueIsUnavailableNotDeadlineExceeded) {
   ServiceConfig config;
   config.worker_threads = 1;
@@ -235,7 +235,7 @@ TEST_F(HostileClient, AQueryTimingOutInTheQueueIsUnavailableNotDeadlineExceeded)
   holder.join();
 }
 
-// §5: unparseable bytes came back INTERNAL with an empty message, from gRPC's own parser.
+// issue 21 §5: unparseable bytes came back INTERNAL with an empty message, from gRPC's own parser.
 TEST_F(HostileClient, UnparseableBytesAreInvalidArgument) {
   grpc::GenericStub generic(grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
   for (const std::string method : {"PlanGrasp", "PlanPath", "ReportOutcome", "ListRobots", "Health"}) {
@@ -258,7 +258,7 @@ TEST_F(HostileClient, UnparseableBytesAreInvalidArgument) {
   EXPECT_TRUE(send("Health", v1::HealthRequest()).ok());
 }
 
-// §6: an inline mouth radius of 1e308 gave "argument 'pose'", SimulatePour 'container.inner'.
+// issue 21 §6: an inline mouth radius of 1e308 gave "argument 'pose'", SimulatePour 'container.inner'.
 TEST_F(HostileClient, EveryRefusalNamesTheRequestsOwnField) {
   v1::PlanRegraspRequest regrasp;
   regrasp.mutable_situation()->set_scene("iiwa14_default");
@@ -276,7 +276,7 @@ TEST_F(HostileClient, EveryRefusalNamesTheRequestsOwnField) {
   expectRefused(send("SimulatePour", simulate), "fill_mass");
 }
 
-// §7: stack parameters asking for a million random tries ran 61,807 evaluations.
+// issue 21 §7: stack parameters asking for a million random tries ran 61,807 evaluations.
 TEST_F(HostileClient, EveryEvaluationCountsTowardTheServersLimit) {
   ServiceConfig config;
   config.limits.max_evaluations = 2000;
@@ -302,7 +302,7 @@ TEST_F(HostileClient, EveryEvaluationCountsTowardTheServersLimit) {
   expectRefused(send("PlanGrasp", r), "options.budget.max_evaluations");
 }
 
-// §8: a grip of 1e-9 N poured exactly what a grip of 100 N poured.
+// issue 21 §8: a grip of 1e-9 N poured exactly what a grip of 100 N poured.
 TEST_F(HostileClient, AGripTooWeakForTheWeightSlipsAndFails) {
   for (const double force : {1e-9, 100.0}) {
     v1::SimulatePourRequest r;
@@ -329,7 +329,7 @@ TEST_F(HostileClient, AGripTooWeakForTheWeightSlipsAndFails) {
   }
 }
 
-// §9: a 60 KB container name was stored; duplicate keys were taken silently.
+// issue 21 §9: a 60 KB container name was stored; duplicate keys were taken silently.
 TEST_F(HostileClient, InlineModelsKeepTheRequestLimitsAndRefuseDuplicateKeys) {
   v1::PlanGraspRequest r = sceneGrasp();
   r.mutable_situation()->mutable_source()->set_yaml(cupYaml("name: inline_cup", "name: " + std::string(60000, 'n')));
