@@ -33,7 +33,10 @@
 // findings do not abort: the first input of each distinct finding is saved as DIR/<hash>.input and
 // the finding appended to DIR/findings.log, so one run surveys many (sanitizer reports still abort).
 // DECANT_FUZZ_SUMMARY=1 prints, at exit, how many calls of each RPC ended with each status code
-// and their mean time; DECANT_FUZZ_TRACE=1 prints every call's RPC, time and status.
+// and their mean time; DECANT_FUZZ_TRACE=1 prints every call's RPC, time and status, and the edits
+// of a mutation; DECANT_FUZZ_ONLY=HASH makes only the finding of that hash abort (for minimizing);
+// DECANT_FUZZ_SAVE_REQUEST=PATH writes the request an input made to PATH as a binary-mode input
+// and to PATH.txt in protobuf text format.
 
 #include "malformed_requests.hpp"
 
@@ -54,6 +57,7 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 #include <google/protobuf/stubs/logging.h>
+#include <google/protobuf/text_format.h>
 
 #include <algorithm>
 #include <array>
@@ -342,27 +346,53 @@ std::uint64_t fnv1a(std::string_view text) {
   return h;
 }
 
-/// A message with its numbers and quoted client text blanked, so that findings differing only in
-/// them share a signature: digits become '#', text in quotes after the field's path becomes '...'.
-std::string normalized(const std::string& message, std::size_t max) {
+/// A field path with its indices and map keys blanked: "obstacles[#].shapes[#]", "parameters[\"\"]".
+std::string pathShape(const std::string& path) {
   std::string out;
-  int quotes = 0;
-  for (const char c : message) {
-    if (out.size() >= max) break;
-    if (c == '\'') {
-      ++quotes;
-      out += c;
-      if (quotes > 2 && quotes % 2 == 1) out += "...";
+  bool key = false;  // inside ["..."]
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const char c = path[i];
+    if (key) {
+      if (c == '"' && i + 1 < path.size() && path[i + 1] == ']') {
+        out += "\"\"";
+        key = false;
+      }
       continue;
     }
-    if (quotes > 2 && quotes % 2 == 1) continue;
-    out += (c >= '0' && c <= '9') ? '#' : c;
+    if (c == '"' && !out.empty() && out.back() == '[') {
+      key = true;
+      continue;
+    }
+    if (c >= '0' && c <= '9') {
+      if (out.empty() || out.back() != '#') out += '#';
+      continue;
+    }
+    out += c;
   }
-  // Runs of '#' (a number's digits, '#.#e-#') become one.
-  std::string squeezed;
-  for (const char c : out)
-    if (!(c == '#' && !squeezed.empty() && squeezed.back() == '#')) squeezed += c;
-  return squeezed;
+  return out;
+}
+
+/// The first `depth` components of a field path, blanked (pathShape).
+std::string pathPrefix(const std::string& path, int depth) {
+  std::size_t end = 0;
+  for (int k = 0; k < depth && end != std::string::npos; ++k) end = path.find('.', end == 0 ? 0 : end + 1);
+  return pathShape(path.substr(0, end));
+}
+
+/// What tells a message from others of another cause: the field's path (pathShape) and the start
+/// of the reason up to the first quoted text or number, so that messages differing only in client
+/// text or numbers share it.
+std::string messageShape(const std::string& message) {
+  const std::string lead = "argument '";
+  std::string field, reason = message;
+  if (message.rfind(lead, 0) == 0) {
+    if (const std::size_t end = message.find("': ", lead.size()); end != std::string::npos) {
+      field = pathShape(message.substr(lead.size(), end - lead.size())) + ": ";
+      reason = message.substr(end + 3);
+    }
+  }
+  const std::size_t cut = std::min<std::size_t>(reason.find_first_of("'\"(0123456789"), 40);
+  return field + reason.substr(0, cut);
 }
 
 /// Where DECANT_FUZZ_REPORT_ONLY points (empty: findings abort).
@@ -374,18 +404,35 @@ const std::string& reportDir() {
   return dir;
 }
 
+/// DECANT_FUZZ_TRACE: every call and every edit is printed.
+bool tracing() {
+  static const bool trace = std::getenv("DECANT_FUZZ_TRACE") != nullptr;
+  return trace;
+}
+
+/// DECANT_FUZZ_ONLY=HASH: the one finding (by its report-only hash) that aborts; the others pass,
+/// so that -minimize_crash keeps that finding.
+const std::string& onlyFinding() {
+  static const std::string only = [] {
+    const char* h = std::getenv("DECANT_FUZZ_ONLY");
+    return std::string(h != nullptr ? h : "");
+  }();
+  return only;
+}
+
 /// A finding: `what` says it all, `signature` tells it from other findings. Aborts, so that
 /// libFuzzer saves the input, unless findings are only reported.
 void finding(const std::string& signature, const std::string& what) {
+  const std::string id = hex64(fnv1a(signature));
+  if (!onlyFinding().empty() && id != onlyFinding()) return;
   if (reportDir().empty()) {
-    std::fprintf(stderr, "\nfuzz_service: FINDING: %s\n", what.c_str());
+    std::fprintf(stderr, "\nfuzz_service: FINDING %s: %s\n", id.c_str(), what.c_str());
     std::fflush(stderr);
     std::abort();
   }
   static std::set<std::string> seen;
   if (!seen.insert(signature).second) return;
   std::filesystem::create_directories(reportDir());
-  const std::string id = hex64(fnv1a(signature));
   const std::filesystem::path input = std::filesystem::path(reportDir()) / (id + ".input");
   if (std::filesystem::exists(input)) return;  // found by an earlier run
   std::ofstream(input, std::ios::binary).write(g_input.data(), static_cast<std::streamsize>(g_input.size()));
@@ -472,13 +519,13 @@ void judge(int rpc, const Message& request, const grpc::Status& status, const Po
       StatusCode::RESOURCE_EXHAUSTED, StatusCode::FAILED_PRECONDITION, StatusCode::UNAVAILABLE,
       StatusCode::UNIMPLEMENTED};
   if (code == StatusCode::INTERNAL || code == StatusCode::UNKNOWN)
-    return finding(where + "internal: " + normalized(message, 100), "an internal error: " + said);
+    return finding(where + "internal: " + messageShape(message), "an internal error: " + said);
   if (allowed.count(code) == 0) return finding(where + "unexpected code", "an unexpected status code: " + said);
   if (message.size() > kMaxMessageBytes)
-    return finding(where + "long: " + normalized(message, 60),
+    return finding(where + "long: " + messageShape(message),
                    "a message of " + std::to_string(message.size()) + " bytes: " + said);
   if (!printable(message))
-    return finding(where + "unprintable: " + normalized(message, 60), "a byte outside printable ASCII in the message: " + said);
+    return finding(where + "unprintable: " + messageShape(message), "a byte outside printable ASCII in the message: " + said);
 
   if (code == StatusCode::INVALID_ARGUMENT) {
     const std::string lead = "argument '";
@@ -486,15 +533,15 @@ void judge(int rpc, const Message& request, const grpc::Status& status, const Po
     const std::string top = message.rfind(lead, 0) == 0 ? message.substr(lead.size(), message.find_first_of(".['", lead.size()) - lead.size()) : "";
     if (top.empty() || request.GetDescriptor()->FindFieldByName(top) == nullptr || end == std::string::npos ||
         end + 3 >= message.size())
-      return finding(where + "unnamed: " + normalized(message, 60),
+      return finding(where + "unnamed: " + messageShape(message),
                      "INVALID_ARGUMENT without \"argument 'FIELD': REASON\" naming a field of " +
                          request.GetDescriptor()->name() + ": " + said);
   }
   if (code == StatusCode::OK) {
     if (const auto path = nonFinitePath(request, false))
-      return finding(name + " NaN accepted: " + normalized(*path, 200), "NaN accepted at '" + *path + "': " + said);
+      return finding(name + " NaN accepted: " + pathPrefix(*path, 2), "NaN accepted at '" + *path + "': " + said);
     if (const auto path = nonFinitePath(request, true))
-      return finding(name + " infinity accepted: " + normalized(*path, 200), "an infinity accepted at '" + *path + "': " + said);
+      return finding(name + " infinity accepted: " + pathPrefix(*path, 2), "an infinity accepted at '" + *path + "': " + said);
   }
   if (rpc == kSimulatePour) {
     if (stream.results > 1 || stream.after_result)
@@ -725,21 +772,22 @@ double floatingValue(Bytes& in, double current) {
   }
 }
 
-/// An integer for an integer or enum edit.
+/// An integer for an integer or enum edit (steps from the current value wrap around).
 std::int64_t integralValue(Bytes& in, std::int64_t current) {
+  const auto wrapped = [](std::uint64_t v) { return static_cast<std::int64_t>(v); };
   switch (in.byte() % 12) {
     case 0: return 0;
     case 1: return 1;
     case 2: return -1;
-    case 3: return current + 1;
-    case 4: return current - 1;
+    case 3: return wrapped(static_cast<std::uint64_t>(current) + 1);
+    case 4: return wrapped(static_cast<std::uint64_t>(current) - 1);
     case 5: return std::numeric_limits<std::int64_t>::max();
     case 6: return std::numeric_limits<std::int64_t>::min();
     case 7: return std::numeric_limits<std::int32_t>::max();
     case 8: return server().limits.max_evaluations + 1;
     case 9: return static_cast<std::int8_t>(in.byte());
-    case 10: return static_cast<std::int64_t>(static_cast<std::uint64_t>(current) * 2);
-    default: return static_cast<std::int64_t>(in.u64());
+    case 10: return wrapped(static_cast<std::uint64_t>(current) * 2);
+    default: return wrapped(in.u64());
   }
 }
 
@@ -873,31 +921,98 @@ std::optional<FieldPath> pick(const Message& request, Target target, Bytes& in) 
   return paths[in.u16() % paths.size()];
 }
 
-/// Applies one edit the input describes.
-void edit(Message& request, Bytes& in) {
+/// A field path as the decoder spells it: "situation.obstacles[2].pose".
+std::string pathText(const FieldPath& path) {
+  std::string out;
+  for (const Step& step : path) {
+    if (!out.empty()) out += '.';
+    out += step.field->name();
+    if (step.index >= 0) out += "[" + std::to_string(step.index) + "]";
+  }
+  return out;
+}
+
+/// A scalar's value for a description of the edits.
+std::string valueText(const Message& m, const FieldDescriptor* f, int i) {
+  const Reflection* r = m.GetReflection();
+  const bool rep = i >= 0;
+  char buffer[64];
+  switch (f->cpp_type()) {
+    case FieldDescriptor::CPPTYPE_DOUBLE:
+      std::snprintf(buffer, sizeof buffer, "%.17g", rep ? r->GetRepeatedDouble(m, f, i) : r->GetDouble(m, f));
+      return buffer;
+    case FieldDescriptor::CPPTYPE_FLOAT:
+      std::snprintf(buffer, sizeof buffer, "%.9g", rep ? r->GetRepeatedFloat(m, f, i) : r->GetFloat(m, f));
+      return buffer;
+    case FieldDescriptor::CPPTYPE_INT32: return std::to_string(rep ? r->GetRepeatedInt32(m, f, i) : r->GetInt32(m, f));
+    case FieldDescriptor::CPPTYPE_INT64: return std::to_string(rep ? r->GetRepeatedInt64(m, f, i) : r->GetInt64(m, f));
+    case FieldDescriptor::CPPTYPE_UINT32: return std::to_string(rep ? r->GetRepeatedUInt32(m, f, i) : r->GetUInt32(m, f));
+    case FieldDescriptor::CPPTYPE_UINT64: return std::to_string(rep ? r->GetRepeatedUInt64(m, f, i) : r->GetUInt64(m, f));
+    case FieldDescriptor::CPPTYPE_ENUM: return std::to_string(rep ? r->GetRepeatedEnumValue(m, f, i) : r->GetEnumValue(m, f));
+    case FieldDescriptor::CPPTYPE_BOOL: return (rep ? r->GetRepeatedBool(m, f, i) : r->GetBool(m, f)) ? "true" : "false";
+    case FieldDescriptor::CPPTYPE_STRING: {
+      const std::string text = rep ? r->GetRepeatedString(m, f, i) : r->GetString(m, f);
+      const std::string shown = decant::printableText(text.substr(0, 60));
+      return "'" + shown + (text.size() > 60 ? "...' (" + std::to_string(text.size()) + " bytes)" : "'");
+    }
+    case FieldDescriptor::CPPTYPE_MESSAGE: break;
+  }
+  return "?";
+}
+
+/// The top-level fields a request sets: scalars with their values, messages by name, repeated
+/// fields with their sizes ("planner='grasp', situation, parameters[3]").
+std::string fieldsText(const Message& m) {
+  const Reflection* r = m.GetReflection();
+  std::vector<const FieldDescriptor*> fields;
+  r->ListFields(m, &fields);
+  std::string out;
+  for (const FieldDescriptor* f : fields) {
+    if (!out.empty()) out += ", ";
+    if (f->is_repeated()) out += f->name() + "[" + std::to_string(r->FieldSize(m, f)) + "]";
+    else if (f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) out += f->name();
+    else out += f->name() + "=" + valueText(m, f, -1);
+  }
+  return out;
+}
+
+/// Applies one edit the input describes; appends what it did to `log` when given.
+void edit(Message& request, Bytes& in, std::vector<std::string>* log) {
   // Scalars most often, numbers above all: they are most of every request.
   static constexpr std::array<Target, 6> kScalars = {Target::Floating, Target::Floating, Target::Floating,
                                                      Target::Floating, Target::Integral, Target::Text};
+  const auto note = [&](const std::string& what) {
+    if (log != nullptr) log->push_back(what);
+  };
   const int kind = in.byte() % 10;
   if (kind < static_cast<int>(kScalars.size())) {
     const Target target = kScalars[static_cast<std::size_t>(kind)];
     const auto path = pick(request, target, in);
     if (!path) return;
-    setScalar(*holderOf(request, *path), path->back().field, path->back().index, in);
+    Message& m = *holderOf(request, *path);
+    setScalar(m, path->back().field, path->back().index, in);
+    note("set " + pathText(*path) + " = " + valueText(m, path->back().field, path->back().index));
   } else if (kind == 6) {
     const auto path = pick(request, Target::Repeated, in);
-    if (path) resize(*holderOf(request, *path), path->back().field, in);
+    if (!path) return;
+    Message& m = *holderOf(request, *path);
+    resize(m, path->back().field, in);
+    note("resize " + pathText(*path) + " to " + std::to_string(m.GetReflection()->FieldSize(m, path->back().field)));
   } else if (kind == 7) {  // two elements swapped (joint names, polygons and obstacles have an order)
     const auto path = pick(request, Target::Repeated, in);
     if (!path) return;
     Message& m = *holderOf(request, *path);
     const int n = m.GetReflection()->FieldSize(m, path->back().field);
-    if (n >= 2) m.GetReflection()->SwapElements(&m, path->back().field, in.u16() % n, in.u16() % n);
+    if (n < 2) return;
+    const int a = in.u16() % n, b = in.u16() % n;
+    m.GetReflection()->SwapElements(&m, path->back().field, a, b);
+    note("swap " + pathText(*path) + " [" + std::to_string(a) + "] and [" + std::to_string(b) + "]");
   } else if (kind == 8) {  // a field cleared: a message, an optional, a repeated field
     const auto path = pick(request, Target::Present, in);
     if (!path) return;
     Message* m = holderOf(request, *path);
     m->GetReflection()->ClearField(m, path->back().field);
+    note("clear " + pathText(*path));
   } else {  // a named parameter added: a known or fuzzed name, a value from the numbers above
     const auto path = pick(request, Target::Map, in);
     if (!path) return;
@@ -906,17 +1021,23 @@ void edit(Message& request, Bytes& in) {
     const Descriptor* type = entry->GetDescriptor();
     setScalar(*entry, type->map_key(), -1, in);
     setScalar(*entry, type->map_value(), -1, in);
+    note("add " + pathText(*path) + "[" + valueText(*entry, type->map_key(), -1) + "] = " +
+         valueText(*entry, type->map_value(), -1));
   }
 }
 
 /// The request of a mutation input: a base, edited, then through the wire format. Null when it
-/// does not survive the trip (gRPC would refuse it).
-std::unique_ptr<Message> mutatedRequest(int rpc, Bytes& in) {
+/// does not survive the trip (gRPC would refuse it). `log`, when given, receives the base and the edits.
+std::unique_ptr<Message> mutatedRequest(int rpc, Bytes& in, std::vector<std::string>* log) {
   const auto& candidates = bases(rpc);
-  const Message& base = *candidates[in.byte() % candidates.size()];
+  const std::size_t index = in.byte() % candidates.size();
+  const Message& base = *candidates[index];
+  if (log != nullptr)
+    log->push_back("base " + std::to_string(index) + " of " + kRpcNames[static_cast<std::size_t>(rpc)] + " (" +
+                   fieldsText(base) + ")");
   std::unique_ptr<Message> edited(base.New());
   edited->CopyFrom(base);
-  for (int k = 0; k < kMaxEdits && !in.empty(); ++k) edit(*edited, in);
+  for (int k = 0; k < kMaxEdits && !in.empty(); ++k) edit(*edited, in, log);
   std::string wire;
   if (!edited->SerializeToString(&wire) || wire.size() > server().limits.max_request_bytes) return nullptr;
   std::unique_ptr<Message> request(base.New());
@@ -955,6 +1076,15 @@ void writeSeeds(const std::string& dir) {
     }
   }
   std::printf("fuzz_service: wrote %d seeds to %s\n", n, dir.c_str());
+}
+
+/// Writes the request an input made as a binary-mode input (`path`), independent of the bases
+/// and the edits, and in protobuf text format (`path`.txt), for regression tests.
+void saveRequest(const std::string& path, int rpc, const Message& request) {
+  writeFile(path, std::string(1, static_cast<char>(rpc)) + request.SerializeAsString());
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(request, &text);
+  writeFile(path + ".txt", text);
 }
 
 /// Every RPC of the service is called, in planning.proto's order.
@@ -1019,16 +1149,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!request->ParseFromArray(data + 1, static_cast<int>(size - 1))) return 0;
   } else {
     Bytes in(data + 1, size - 1);
-    request = mutatedRequest(rpc, in);
+    std::vector<std::string> edits;
+    request = mutatedRequest(rpc, in, tracing() ? &edits : nullptr);
+    for (const std::string& e : edits) std::fprintf(stderr, "fuzz_service:   %s\n", e.c_str());
     if (request == nullptr) return 0;
   }
+  if (const char* save = std::getenv("DECANT_FUZZ_SAVE_REQUEST")) saveRequest(save, rpc, *request);
   PourStream stream;
   const Clock::time_point start = Clock::now();
   const grpc::Status status = callRpc(rpc, *request, stream);
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   rpcCounts()[static_cast<std::size_t>(rpc)].seconds += seconds;
-  static const bool trace = std::getenv("DECANT_FUZZ_TRACE") != nullptr;
-  if (trace) {
+  if (tracing()) {
     const std::string events = rpc != kSimulatePour ? "" : " (" + std::to_string(stream.states) + " states, " +
                                                               std::to_string(stream.results) + " results)";
     std::fprintf(stderr, "fuzz_service: %s %.3f s: status %d '%s'%s\n", kRpcNames[static_cast<std::size_t>(rpc)], seconds,
