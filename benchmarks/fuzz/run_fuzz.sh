@@ -35,7 +35,8 @@ if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=cc
 # Only the fuzz targets and the libraries they link are built; tests, benchmarks and examples are off.
 mkdir -p "$build"
 # -O1 -g1 rather than RelWithDebInfo's -O2 -g, as CI's sanitizer suite: line tables are all a report
-# needs, and the build takes about half the time, which CI's bounded fuzzing step pays in full.
+# needs, and the build, which CI's bounded fuzzing step pays in full, takes about half the time
+# (both targets 404 s against about 730 s, on 2 cores shared with other builds).
 cmake -S "$src" -B "$build" -DCMAKE_CXX_COMPILER="${FUZZ_CXX:-clang++}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${FUZZ_CXX_FLAGS:--O1 -g1 -DNDEBUG}" \
   -DDECANT_FUZZ=ON -DDECANT_SANITIZE=ON -DDECANT_BUILD_TESTS=OFF -DDECANT_BUILD_BENCHMARKS=OFF \
