@@ -6,7 +6,7 @@
 //              is skipped, as gRPC refuses it). RPCs in planning.proto's order: PlanGrasp,
 //              PlanPourLocation, PlanPath, PlanRegrasp, PlanSpreading, ReportOutcome,
 //              ListContainers, ListRobots, SimulatePour, Health, Stats.
-//   11 ... 21: a mutation of a valid request of RPC `byte - 11`: the next byte picks one of the
+//   11 ... 21: a mutation of a valid request of RPC `byte % 22 - 11`: the next byte picks one of the
 //              valid bases of tests/service/malformed_requests.hpp (validRequest(method, seed)),
 //              the rest is a short sequence of field edits applied by protobuf reflection (a
 //              number set to NaN, an infinity, 1e308, -1, 0, a fuzz-chosen double; a string set to
@@ -28,8 +28,8 @@
 // refused); a SimulatePour stream that is not state events followed by one result when OK; and
 // whatever ASan and UBSan report, crashes and hangs (-timeout).
 //
-// `fuzz_service -write_seeds=DIR` writes the seed corpus (the valid bases of every method in both
-// modes, and each empty request) and exits. With DECANT_FUZZ_REPORT_ONLY=DIR in the environment,
+// `fuzz_service -write_seeds=DIR` writes the seed corpus (the valid bases of every method, unedited
+// mutations and a few as binary requests, and each empty request; see kRawSeeds) and exits. With DECANT_FUZZ_REPORT_ONLY=DIR in the environment,
 // findings do not abort: the first input of each distinct finding is saved as DIR/<hash>.input and
 // the finding appended to DIR/findings.log, so one run surveys many (sanitizer reports still abort).
 // DECANT_FUZZ_SUMMARY=1 prints, at exit, how many calls of each RPC ended with each status code
