@@ -8,7 +8,8 @@
 //   - hangs: a call answered later than its deadline plus kHangSlackSeconds, or a Health probe
 //     unanswered within its deadline;
 //   - the resident set size of the process (server and clients) after the warm-up and at the end,
-//     and its growth (target <= 10 MB); crashes end the run itself.
+//     and its growth (target <= 10 MB), beside the store's entries and file size (the store and
+//     SQLite's page caches grow with every accepted outcome); crashes end the run itself.
 // The server runs in this process, so its memory is measured from /proc/self/status.
 
 #include "bench_common.hpp"
@@ -28,6 +29,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <system_error>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -272,6 +275,15 @@ int runHostileBench(const HostileBenchSettings& settings, std::ostream& out) {
     const double rss_end = residentMb();
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     server.shutdown();
+    // The store grows with every accepted outcome, and SQLite's page caches (the writer's and up to
+    // eight idle readers', 2 MB each by default) with it: memory that is data, not a leak.
+    const std::size_t stored = store->count();
+    std::error_code ignored;
+    double store_mb = 0.0;
+    for (const char* suffix : {"", "-wal"}) {
+      const auto bytes = std::filesystem::file_size(store_file.path + suffix, ignored);
+      if (!ignored) store_mb += static_cast<double>(bytes) / (1024.0 * 1024.0);
+    }
 
     const double growth = rss_end - rss_warm;
     std::vector<std::vector<std::string>> rows;
@@ -302,6 +314,8 @@ int runHostileBench(const HostileBenchSettings& settings, std::ostream& out) {
     json.set("rss_end_mb", rss_end);
     json.set("rss_peak_mb", rss_peak);
     json.set("rss_growth_mb", growth);
+    json.set("store_entries", static_cast<long>(stored));
+    json.set("store_file_mb", store_mb);
     json.set("statuses", statuses);
     json.set("workers", config.worker_threads);
     const bool clean = counts.invalid_accepted == 0 && counts.invalid_other_status == 0 && counts.internal == 0 &&
