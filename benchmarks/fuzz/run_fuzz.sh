@@ -56,6 +56,9 @@ fuzz() {
   if [[ ${FUZZ_FRESH:-0} == 1 ]]; then rm -rf "$work/corpus"; fi
   mkdir -p "$work/corpus" "$work/artifacts"
   "$bin" -write_seeds="$work/seeds"
+  # The minimised reproducers of earlier findings run first among the seeds: each is a regression.
+  local reproducers=$src/benchmarks/fuzz/reproducers/$target
+  if [[ -d $reproducers ]]; then cp "$reproducers"/*.input "$reproducers"/*.request "$work/seeds/" 2>/dev/null || true; fi
 
   local log=$work/fuzz.log
   echo "fuzzing $target for ${seconds} s (log: $log)"

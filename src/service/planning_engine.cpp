@@ -314,7 +314,11 @@ grpc::Status PlanningEngine::simulatePour(const v1::SimulatePourRequest& request
     if (grpc::Status s = impl_->admit(slot, deadline, bound, control); !s.ok()) return s;
     auto context = impl_->contexts.borrow(query.situation.situation.robot, query.situation.model);
     ExperienceStore* store = query.use_store ? impl_->store.get() : nullptr;
-    return impl_->simulator->simulate(query, *context, store, control, emit);
+    // The procedure runs within the client's deadline, or the server's longest one: its planner
+    // queries and motions stop there, and the result says so.
+    CallControl bounded = control;
+    bounded.deadline = deadline;
+    return impl_->simulator->simulate(query, *context, store, bounded, emit);
   });
 }
 

@@ -5,17 +5,78 @@
 #include "decant/skills/forwarding_robot.hpp"
 #include "decant/skills/pouring_procedure.hpp"
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
 #include <string>
+#include <thread>
 
 namespace decant {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+/// A flag raised once the call's cancel flag is raised or its wall-clock deadline passes, for the
+/// procedure's planner queries (which poll one flag): the whole procedure stops within the call's
+/// time, whatever its own per-query limits are.
+class StopFlag {
+public:
+  StopFlag(const std::atomic<bool>* cancel, std::optional<Clock::time_point> deadline)
+      : cancel_(cancel), deadline_(deadline), watcher_([this] { watch(); }) {}
+  ~StopFlag() {
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_all();
+    watcher_.join();
+  }
+  StopFlag(const StopFlag&) = delete;
+  StopFlag& operator=(const StopFlag&) = delete;
+
+  /// The flag the planners poll.
+  const std::atomic<bool>* flag() const { return &raised_; }
+  /// True once the deadline (not a cancel) raised it.
+  bool expired() const { return deadline_ && Clock::now() >= *deadline_; }
+
+private:
+  /// How often the watcher looks at the cancel flag.
+  static constexpr std::chrono::milliseconds kPoll{5};
+
+  void watch() {
+    std::unique_lock lock(mutex_);
+    while (!done_) {
+      if ((cancel_ != nullptr && cancel_->load()) || expired()) {
+        raised_ = true;
+        return;
+      }
+      wake_.wait_for(lock, kPoll);
+    }
+  }
+
+  const std::atomic<bool>* cancel_;
+  std::optional<Clock::time_point> deadline_;
+  std::atomic<bool> raised_{false};
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::thread watcher_;
+};
+
 /// The simulated robot as the procedure sees it over the service: motions are refused once the
-/// client has gone or the simulated-time limit is reached, so that the procedure ends promptly.
+/// client has gone, the call's time is up or the simulated-time limit is reached, so that the
+/// procedure ends promptly.
+/// Why a guarded robot stops when the procedure itself ran out of time: the result is still sent.
+constexpr const char* kSimulatedTimeUp = "the simulated-time limit was reached";
+constexpr const char* kCallTimeUp = "the call's time on the server was up";
+
 class GuardedRobot : public ForwardingRobot {
 public:
-  GuardedRobot(RobotInterface& robot, const std::atomic<bool>* cancel, const bool* client_gone, double time_limit)
-      : ForwardingRobot(robot), cancel_(cancel), client_gone_(client_gone), time_limit_(time_limit) {}
+  GuardedRobot(RobotInterface& robot, const std::atomic<bool>* cancel, const StopFlag& stop, const bool* client_gone,
+               double time_limit)
+      : ForwardingRobot(robot), cancel_(cancel), stop_(stop), client_gone_(client_gone), time_limit_(time_limit) {}
 
   MotionResult wait(double s) override { return stopped() ? refused() : ForwardingRobot::wait(s); }
   MotionResult executeTrajectory(const JointTrajectory& t) override {
@@ -32,7 +93,8 @@ public:
   std::string stopReason() const {
     if (cancel_ != nullptr && cancel_->load()) return "cancelled by the client";
     if (*client_gone_) return "the client stopped reading the stream";
-    if (time() >= time_limit_) return "the simulated-time limit was reached";
+    if (stop_.expired()) return kCallTimeUp;
+    if (time() >= time_limit_) return kSimulatedTimeUp;
     return {};
   }
 
@@ -46,6 +108,7 @@ private:
   }
 
   const std::atomic<bool>* cancel_;
+  const StopFlag& stop_;
   const bool* client_gone_;
   double time_limit_;
 };
@@ -71,7 +134,8 @@ grpc::Status KinematicPourSimulator::simulate(const PourSimulationQuery& query, 
   options.seed = query.seed;
   SimulatedRobot simulator(query.situation.model, situation, query.material, query.fill_mass, options);
   bool client_gone = false;
-  GuardedRobot robot(simulator, control.cancel, &client_gone, simulator.time() + query.max_robot_seconds);
+  const StopFlag stop(control.cancel, control.deadline);
+  GuardedRobot robot(simulator, control.cancel, stop, &client_gone, simulator.time() + query.max_robot_seconds);
 
   const std::string selection_key = skillSelectionKey(situation.source.name, query.material.name);
   SkillSelector selector = SkillSelector::flowControl();
@@ -87,7 +151,7 @@ grpc::Status KinematicPourSimulator::simulate(const PourSimulationQuery& query, 
   pour.store = store;
   pour.selector = &selector;
   pour.seed = query.seed;
-  pour.cancel = control.cancel;
+  pour.cancel = stop.flag();
   double grip_force = 0.0;  // as the grasp left it
   pour.on_state = [&](const TraceEntry& entry) {
     if (entry.state == "grasp" && simulator.holding()) grip_force = simulator.truth().grip_force;
@@ -102,15 +166,16 @@ grpc::Status KinematicPourSimulator::simulate(const PourSimulationQuery& query, 
   const PouringResult result = procedure.run();
   if (store != nullptr) store->saveState(selection_key, selector.toJson());
 
-  if (const std::string stop = robot.stopReason(); !stop.empty() && stop != "the simulated-time limit was reached")
-    return grpc::Status(grpc::StatusCode::CANCELLED, stop);
+  if (const std::string why = robot.stopReason(); !why.empty() && why != kSimulatedTimeUp && why != kCallTimeUp)
+    return grpc::Status(grpc::StatusCode::CANCELLED, why);
   v1::SimulatePourEvent event;
   v1::PourResult* out = event.mutable_result();
   const SimulatedTruth truth = simulator.truth();
   out->set_success(result.success);
   out->set_failure(toString(result.failure));
   out->set_failed_state(result.failed_state);
-  out->set_reason(result.reason);
+  // A planner stopped by the call's deadline reports CANCELLED: say why it was stopped.
+  out->set_reason(stop.expired() && !result.success ? std::string(kCallTimeUp) + ": " + result.reason : result.reason);
   out->set_poured(result.poured);
   out->set_in_receiver(truth.in_receiver);
   out->set_spilled(truth.spilled);

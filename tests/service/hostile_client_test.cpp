@@ -329,6 +329,31 @@ TEST_F(HostileClient, AGripTooWeakForTheWeightSlipsAndFails) {
   }
 }
 
+// issue 21 §7: SimulatePour's procedure ran its own planner limits, whatever the server's were.
+TEST_F(HostileClient, ASimulatedPourStopsAtTheServersLongestDeadline) {
+  ServiceConfig config;
+  config.limits.max_deadline_seconds = 0.05;
+  config.limits.default_deadline_seconds = 0.05;
+  start(config);
+  v1::SimulatePourRequest r;
+  r.mutable_situation()->set_scene("iiwa14_default");
+  r.set_use_store(false);
+  grpc::ClientContext context;  // no client deadline: the server's own bounds the call
+  const auto sent = std::chrono::steady_clock::now();
+  auto reader = stub_->SimulatePour(&context, r);
+  v1::SimulatePourEvent event;
+  std::optional<v1::PourResult> result;
+  while (reader->Read(&event)) {
+    if (event.has_result()) result = event.result();
+  }
+  const grpc::Status status = reader->Finish();
+  ASSERT_TRUE(status.ok()) << test::describe(status);
+  ASSERT_TRUE(result.has_value());
+  EXPECT_FALSE(result->success());
+  EXPECT_NE(result->reason().find("time on the server"), std::string::npos) << result->reason();
+  EXPECT_LT(test::secondsSince(sent), 10.0 * test::kSlowdown);
+}
+
 // issue 21 §9: a 60 KB container name was stored; duplicate keys were taken silently.
 TEST_F(HostileClient, InlineModelsKeepTheRequestLimitsAndRefuseDuplicateKeys) {
   v1::PlanGraspRequest r = sceneGrasp();

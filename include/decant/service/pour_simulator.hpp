@@ -35,7 +35,9 @@ public:
   virtual ~PourSimulator() = default;
   /// Runs the pouring procedure for `query` with the borrowed workspace `context` (its robot's)
   /// and `store` (null: none), emitting every state visit as it ends and finally the result;
-  /// returns the call's status (CANCELLED when the client cancelled or stopped reading).
+  /// returns the call's status (CANCELLED when the client cancelled or stopped reading). The
+  /// engine always sets control.deadline (the client's, else now plus limits.max_deadline_seconds):
+  /// the procedure's planner queries and motions stop there, and the result reports the failure.
   virtual grpc::Status simulate(const PourSimulationQuery& query, PlannerContext& context, ExperienceStore* store,
                                 const CallControl& control, const PourEventSink& emit) = 0;
 };
