@@ -191,7 +191,8 @@ int runHostileBench(const HostileBenchSettings& settings, std::ostream& out) {
         const std::vector<PoolEntry>& pool = is_malformed ? malformed : valid;
         const PoolEntry& entry = pool[static_cast<std::size_t>(random.uniformIndex(pool.size()))];
         double deadline_s = kCallDeadlineSeconds;
-        if (!is_malformed && draw >= kMalformedShare + kValidShare + kCancelledShare) deadline_s = random.uniform(0.001, 0.05);
+        if (!is_malformed && draw >= kMalformedShare + kValidShare + kCancelledShare)
+          deadline_s = random.uniform(0.001, 0.05);
         const bool cancel = !is_malformed && draw >= kMalformedShare + kValidShare &&
                             draw < kMalformedShare + kValidShare + kCancelledShare;
         grpc::ClientContext context;
@@ -261,7 +262,8 @@ int runHostileBench(const HostileBenchSettings& settings, std::ostream& out) {
         const double rss = residentMb();
         if (Clock::now() >= warm && rss_warm == 0.0) rss_warm = rss;
         rss_peak = std::max(rss_peak, rss);
-        const long tenth = static_cast<long>(10.0 * std::chrono::duration<double>(Clock::now() - start).count() / seconds);
+        const double done = std::chrono::duration<double>(Clock::now() - start).count() / static_cast<double>(seconds);
+        const long tenth = static_cast<long>(10.0 * done);
         if (tenth != last_report && tenth < 10) {
           last_report = tenth;
           std::lock_guard lock(counts.mutex);

@@ -594,7 +594,8 @@ private:
           return parseContainer(m.yaml(), path + " (inline)", inlineModelLimits(limits_));
         } catch (const ModelError& e) {
           std::string where = e.line() > 0 ? "line " + std::to_string(e.line()) : std::string();
-          if (!e.field().empty()) where += (where.empty() ? "" : ", ") + std::string("field '") + quotedText(e.field()) + "'";
+          if (!e.field().empty())
+            where += (where.empty() ? "" : ", ") + std::string("field '") + quotedText(e.field()) + "'";
           fail(field, (where.empty() ? std::string() : where + ": ") + e.reason());
         } catch (const InvalidArgument& e) {
           fail(field, reasonOf(e));
@@ -722,7 +723,8 @@ PathQuery RequestDecoder::path(const v1::PlanPathRequest& request, const std::st
       check(!name->empty(), field + suffix, "must name a body");
       checkText(*name, field + suffix, limits_.max_text_bytes);
       check(knownBody(r.situation, model, *name), field + suffix,
-            "names '" + quotedText(*name) + "', neither a robot link nor an object of the situation (table, source, receiver, " +
+            "names '" + quotedText(*name) +
+                "', neither a robot link nor an object of the situation (table, source, receiver, " +
                 "an obstacle)");
     }
     r.allowed_contacts.emplace_back(pair.body_a(), pair.body_b());
@@ -816,7 +818,8 @@ OutcomeQuery RequestDecoder::outcome(const v1::ReportOutcomeRequest& request) co
       check(inner.robot == s.robot, "path.situation.robot",
             "is robot '" + inner.robot + "', but the outcome's situation is for robot '" + s.robot + "'");
       check(request.path().situation().scene() == request.situation().scene(), "path.situation.scene",
-            "is scene '" + quotedText(request.path().situation().scene()) + "', but the outcome's situation is scene '" +
+            "is scene '" + quotedText(request.path().situation().scene()) +
+                "', but the outcome's situation is scene '" +
                 quotedText(request.situation().scene()) + "' (leave path.situation unset to plan in the outcome's)");
       check(path_query.model->dof() == outer.model->dof(), "path.situation",
             "has " + std::to_string(path_query.model->dof()) + " joints, the outcome's situation " +

@@ -1,8 +1,11 @@
 #pragma once
 // Decoding and validation of service requests (issue 7 §1): every protobuf request becomes the
 // planner's own request struct, or InvalidArgument naming the field's path ("situation.obstacles[2]
-// .shapes[0].box.size.x") and the reason. Nothing here plans, reads a file or touches the store,
-// so it is the whole attack surface the fuzz target exercises (benchmarks/fuzz).
+// .shapes[0].box.size.x") and the reason. Every request is first walked field by field (a NaN, an
+// infinity or an oversize string is refused wherever it sits, used or not); fields a call does not
+// take are refused; client text in a refusal is quoted short and escaped (client_text.hpp).
+// Nothing here plans, reads a file or touches the store, so it is the whole attack surface the
+// fuzz target fuzz_requests exercises (benchmarks/fuzz; fuzz_service drives the engine behind it).
 
 #include "decant/learners/planning_problem.hpp"
 #include "decant/model/material_model.hpp"

@@ -33,7 +33,8 @@ struct ServiceLimits {
   /// (ModelLimits::max_length); its names are held to max_text_bytes and its shapes to max_shapes.
   double max_model_length = 10.0;
   double max_model_mass = 100.0;            ///< An inline container's masses at most [kg] (ModelLimits::max_mass).
-  std::size_t max_model_points = 1024;      ///< Points of an inline container's polygons and sequences (ModelLimits::max_points).
+  /// Points of an inline container's polygons and sequences (ModelLimits::max_points).
+  std::size_t max_model_points = 1024;
   double max_robot_seconds = 3600.0;        ///< Longest simulated procedure SimulatePour may run [s].
 };
 
