@@ -192,9 +192,10 @@ TEST(FeatureIndex, SettleRebuildsOnlyWhenTheTailOutgrowsItsShare) {
   for (int q = 0; q < 20; ++q) expectSameAnswer(index, points, uniformPoint(rng, 3, 0.0, 1.0), 8);
 
   // A tree large enough that its share, not kMinTail, sets the limit.
-  while (index.size() < FeatureIndex::kTailFraction * (FeatureIndex::kMinTail + 100))
+  while (index.size() < FeatureIndex::kTailFraction * (FeatureIndex::kMinTail + 100)) {
     ++id;
-  points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+    points.add(index, id, static_cast<double>(id), uniformPoint(rng, 3, 0.0, 1.0));
+  }
   index.rebuild();
   const std::size_t share = index.size() / FeatureIndex::kTailFraction;
   ASSERT_GT(share, FeatureIndex::kMinTail);
