@@ -146,6 +146,8 @@ int runHostileBench(const HostileBenchSettings& settings, std::ostream& out) {
     if (clients > 1024) throw InvalidArgument("--clients", "at most 1024, got " + std::to_string(clients));
     if (seconds > 3600) throw InvalidArgument("--seconds", "at most 3600, got " + std::to_string(seconds));
 
+    // The server's process policy, as `decant serve` applies it (the clients share the process).
+    applyServerMemoryPolicy();
     const TemporaryStore store_file("decant_bench_hostile");
     ServiceConfig config;
     config.listen_address = "127.0.0.1:0";

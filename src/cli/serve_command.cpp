@@ -56,6 +56,7 @@ int runServe(const ServeSettings& settings) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
+  applyServerMemoryPolicy();
   PlanningServer server(config, std::make_shared<KinematicPourSimulator>());
   std::cout << "decant serve: listening on " << server.address() << " with " << server.engine().workerThreads()
             << " planning workers; store " << config.store_path

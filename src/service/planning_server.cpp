@@ -15,7 +15,10 @@
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/support/server_interceptor.h>
 
+#include <malloc.h>
+
 #include <atomic>
+#include <cstdlib>
 #include <chrono>
 #include <condition_variable>
 #include <fstream>
@@ -26,6 +29,10 @@
 #include <vector>
 
 namespace decant {
+
+void applyServerMemoryPolicy() {
+  if (std::getenv("MALLOC_ARENA_MAX") == nullptr) mallopt(M_ARENA_MAX, kServerMallocArenas);
+}
 
 namespace {
 

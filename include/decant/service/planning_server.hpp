@@ -15,6 +15,17 @@
 namespace decant {
 
 /// A running planning server.
+/// Process-wide memory policy for a process whose job is serving (`decant serve`, `bench hostile`):
+/// limits glibc's malloc arenas to kServerMallocArenas unless MALLOC_ARENA_MAX is set. gRPC's
+/// synchronous server runs each call on a thread of a pool that grows and shrinks with the load,
+/// and glibc gives threads arenas of their own (up to 8 per core) that it seldom returns: 32
+/// hostile clients for 60 s grew the resident set by 11.6 MB with the default arenas and by 3.8 MB
+/// with two (the heap itself did not grow). A library embedding the service is left alone.
+void applyServerMemoryPolicy();
+
+/// Arenas of a serving process (applyServerMemoryPolicy).
+constexpr int kServerMallocArenas = 2;
+
 class PlanningServer {
 public:
   /// Loads the models, opens the store (config.store_path) and starts serving; throws Error when
