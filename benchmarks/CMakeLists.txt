@@ -11,6 +11,7 @@ add_library(decant_bench STATIC
   bench_planners.cpp
   bench_tactile.cpp
   bench_success.cpp
+  success_scenes.cpp
   bench_flow.cpp
   bench_service.cpp
   bench_hostile.cpp

@@ -1,47 +1,74 @@
 // `decant bench success`: the whole pouring procedure (seed 001 §5.3, Fig. 7) on random scenes in
-// the simulator, like seed 001 §8.2.1 / Table 3, with flow control simulated too.
+// the simulator, like seed 001 §8.2.1 / Table 3, judged from the simulator's truth in a world that
+// differs from what the robot is told (issue 19).
 //
-// Scenes (per robot, around its default scene; every draw from one seeded stream; see
-// situation_generator.hpp):
-// - sources: the first kContainers graspable sources of models/ by name that the pouring geometry
-//   can serve over some receiver placement (a soda can with its off-centre opening among them);
-//   trial i uses source i mod kContainers, so N = 100 trials are 10 containers x 10 poses;
-// - receivers: the pouring receivers (bowl and cup; the plate and the bread are for spreading);
-//   positions and yaws as in bench planners; the source's yaw is uniform, so off-centre mouths face
-//   any way; pairs the pour geometry cannot serve (a tall bottle over a low receiver whose lowest
-//   corner would reach the table) are redrawn, geometry only;
-// - material: uniform over the materials that leave the source freely: thin liquids (viscosity at
-//   most kFreeViscosity: not the sauce) and cohesionless solids whose grains are at most 1/kFreeRatio
-//   of the opening (no jamming by construction; seed 001 Table 2's jam cases, the viscous sauce and
-//   the cohesive powder are `decant bench flow`'s); fill kFillFraction of the source's capacity; target uniform in
-//   [kTargetLow, kTargetHigh] of the receiver's capacity, at most kTargetOfFill of the fill;
-// - every kInfeasibleEvery-th scene is infeasible by construction before anything runs: the source
-//   stands kBeyondReach further from the base.
-// A trial succeeds when the procedure ends with the target reached (the robot's sensor), no motion
-// collided and at most kSpillTolerance of the target was spilled. With --episodes E > 1 the same
+// Scenes (per robot, on its default scene's table; every draw from one seeded stream, all drawn
+// before anything runs; success_scenes.hpp):
+// - sources: every graspable source of models/ (a cylinder within the gripper's range and a level
+//   grasp that keeps the seed's mouth margin above the fingers; SituationGenerator); trial i uses
+//   source i mod (number of sources);
+// - receivers: every receiver, uniform; those shallower than kMinReceiverDepth (the plate, the
+//   bread) are spread onto (seed 001 §5.4), the others poured into;
+// - poses: source and receiver each uniform over the table top (kept edge_margin inside its edge)
+//   where the arm reaches the container's mid-height and raised_height above the table with a
+//   horizontal approach away from its base (IK, SceneDistribution), yaws uniform, the two at least
+//   kMinGap apart; nothing is redrawn for the pouring geometry (a tall bottle over a low receiver
+//   is the planners' problem);
+// - obstacles: uniform 0-4 per scene, each the scene's own obstacle (the cereal box), a box or a
+//   cylinder (sides 4-15 cm, heights 5-30 cm) standing anywhere on the table at least 3 cm from
+//   both containers; the robot's start state is free;
+// - material: uniform over every shipped material whose grains are narrower than the source's
+//   opening (jam-prone solids, the cohesive powder and the viscous sauce included); a material
+//   whose grains cannot pass the opening at all is not drawn for that source;
+// - fill: the robot is told uniform kFillLow-kFillHigh of the source's capacity; the target is
+//   uniform kTargetLow-kTargetHigh of the receiver's capacity, at most kTargetOfFill of the fill;
+// - every kInfeasibleEvery-th scene is infeasible by construction, labelled before anything runs,
+//   the classes taken in turn (infeasibleClasses()): the source out of reach (kBeyondReach further
+//   from the base), the receiver enclosed by obstacles up to beyond every pouring height, the
+//   receiver's mouth a pinhole narrower than any stream, the source widened beyond the gripper.
+//
+// The world unlike the belief (world_perturbation.hpp): the simulator runs a truth drawn from what
+// the robot is told: poses (5 mm, 2 deg), dimensions (+-2 mm), the fill (+-25 %), the material
+// (+-30 %), the flow constants (+-30 %), a scale bias (+-10 g) and a 0.2 s scale lag. The robot
+// is told the nominal fill (known_fill) and has no held-mass sensor (the shipped parallel grippers
+// carry no fingertip sensors), so what it holds it knows only from that and the flow. With
+// --oracle the robot is told the truth (the same truth as without it, so the cost of not knowing
+// is the difference of the two rates).
+//
+// Success, from the simulator's truth: the mass in the receiver (landed or still falling into it)
+// within max(kToleranceMass, kToleranceShare x target) of the target, spill at most kSpillLimit x
+// target, no collision, the source never dropped and back upright within kPlaceTolerance of where
+// it stood. The robot's own belief (its sensor's poured amount) is reported beside the truth.
+// Accuracy is over the feasible scenes whose flow control ran. With --episodes E > 1 the same
 // scenes are replayed with the experience store (a real SQLite file) and its poison kept, and the
-// skill-selection state per (container, material) carried over.
+// skill-selection state per (container, material) carried over; regressions (solved in episode
+// e - 1, failed in e) are counted beside repairs.
 
 #include "bench_common.hpp"
 #include "benches.hpp"
 #include "option_checks.hpp"
 #include "situation_generator.hpp"
+#include "success_scenes.hpp"
 
 #include "decant/core/error.hpp"
 #include "decant/core/random.hpp"
+#include "decant/core/statistics.hpp"
 #include "decant/learners/experience_store.hpp"
 #include "decant/learners/skill_selection.hpp"
 #include "decant/model/inner_volume.hpp"
 #include "decant/model/model_library.hpp"
 #include "decant/planners/planner_context.hpp"
 #include "decant/sim/simulated_robot.hpp"
+#include "decant/sim/world_perturbation.hpp"
 #include "decant/skills/pouring_procedure.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -55,32 +82,42 @@
 namespace decant::bench {
 namespace {
 
-constexpr long kDefaultTrials = 100;
-constexpr long kQuickTrials = 10;
-constexpr std::size_t kContainers = 10;  ///< Source containers per run (seed 001 §8.2.1: ten).
-constexpr double kFreeRatio = 5.0;       ///< Opening / grain at least this: no clogging (REFERENCE §5).
-constexpr double kFreeViscosity = 0.01;  ///< Liquids up to this viscosity pour freely [Pa s] (water, not sauce).
-constexpr double kFillFraction = 0.5;    ///< Fill of the source's inner capacity.
-constexpr double kTargetLow = 0.1;       ///< Target as a fraction of the receiver's capacity, lowest.
-constexpr double kTargetHigh = 0.3;      ///< ... highest.
-constexpr double kTargetOfFill = 0.5;    ///< The target is at most this fraction of the fill.
-constexpr double kSpillTolerance = 0.1;  ///< Spilled mass allowed, as a fraction of the target.
-constexpr double kMaxFlowDuration = 60.0;///< t_max of flow control [s].
-constexpr double kMinReceiverDepth = 0.03;///< Receivers at least this deep are poured into [m] (not the plate, not the bread).
-constexpr int kUsableProbes = 20;        ///< Placements tried to decide that a source can be poured at all.
+constexpr long kDefaultTrials = 200;
+constexpr long kQuickTrials = 20;
+constexpr double kToleranceMass = 0.005;  ///< Success: within this of the target [kg] (issue 19 §1: 5 g) ...
+constexpr double kToleranceShare = 0.10;  ///< ... or this share of the target, whichever is larger (issue 19 §1: 10 %).
+constexpr double kSpillLimit = 0.05;      ///< Success: true spill at most this share of the target (issue 19 §1: 5 %).
+constexpr double kPlaceTolerance = 0.03;  ///< Ours: the source back within this of where it stood, horizontally [m].
+constexpr double kUprightTolerance = 0.1; ///< Ours: and upright within this [rad] (the simulator's standing test).
+constexpr double kFillLow = 0.3;          ///< Told fill as a share of the source's inner capacity, lowest.
+constexpr double kFillHigh = 0.6;         ///< ... highest.
+constexpr double kTargetLow = 0.1;        ///< Target as a share of the receiver's capacity, lowest.
+constexpr double kTargetHigh = 0.3;       ///< ... highest.
+constexpr double kTargetOfFill = 0.5;     ///< The target is at most this share of the told fill.
+constexpr double kMaxFlowDuration = 60.0; ///< t_max of flow control [s].
+constexpr double kMinReceiverDepth = 0.03;///< Receivers at least this deep are poured into [m]; shallower ones spread onto.
 
-/// One scene of the run.
+/// One scene of the run: what the robot is told and the simulator's truth.
 struct Scene {
-  Situation situation;
-  MaterialModel material;
-  double fill = 0.0, target = 0.0;
+  Situation told;             ///< What the robot perceives.
+  MaterialModel material;     ///< What the robot is told it holds.
+  double fill = 0.0;          ///< The fill the robot is told [kg].
+  double target = 0.0;        ///< [kg].
+  bool spreading = false;     ///< Spread onto the receiver rather than pour into it.
   bool feasible = true;
+  std::string infeasible_class;  ///< One of infeasibleClasses() when not feasible.
+  TrueWorld truth;            ///< What the simulator runs.
 };
 
-/// A trial's outcome.
+/// A trial's outcome, judged from the truth.
 struct Outcome {
   bool success = false;
-  std::string failure;  ///< Failure class ("" on success).
+  std::string failure;        ///< Failure class ("" on success).
+  bool poured = false;        ///< Flow control ran (the accuracy counts it).
+  double truth_poured = 0.0;  ///< True mass in the receiver at the end [kg].
+  double belief_poured = 0.0; ///< What the robot's sensor said it poured [kg].
+  double spilled = 0.0;       ///< [kg].
+  std::string collision;      ///< The first colliding pair ("a / b"), when a motion collided.
 };
 
 /// Per-state totals of one episode (a row of seed 001 Table 3).
@@ -89,14 +126,17 @@ struct StateRow {
   double seconds = 0.0, plan_ms = 0.0;
 };
 
-/// Materials that leave `source` freely (see the distribution at the top).
-std::vector<MaterialModel> freeFlowing(const ModelLibrary& library, const ContainerModel& source) {
+/// A count of scenes and their successes.
+struct Tally {
+  long scenes = 0, successes = 0;
+};
+
+/// Materials whose grains can pass `source`'s opening (every liquid).
+std::vector<MaterialModel> passing(const ModelLibrary& library, const ContainerModel& source) {
   std::vector<MaterialModel> out;
   for (const std::string& name : library.materialNames()) {
     const MaterialModel m = library.material(name);
-    const bool free_liquid = m.kind == MaterialKind::Liquid && m.viscosity <= kFreeViscosity;
-    const bool free_solid = m.kind != MaterialKind::Liquid && m.cohesion == 0 && !mayJam(source, m, kFreeRatio);
-    if (free_liquid || free_solid) out.push_back(m);
+    if (m.kind == MaterialKind::Liquid || m.grain_diameter < source.inner.mouth_opening) out.push_back(m);
   }
   return out;
 }
@@ -130,20 +170,142 @@ void addTrace(std::map<std::string, StateRow>& rows, std::vector<std::string>& o
   }
 }
 
+/// The allowed error of a pour of `target` [kg].
+double tolerance(double target) { return std::max(kToleranceMass, kToleranceShare * target); }
+
+/// Draws every scene of the run (the distribution at the top of this file).
+std::vector<Scene> drawScenes(const ModelLibrary& library, const SceneModel& scene, const KinematicModel& model,
+                              std::uint64_t seed, long trials, bool oracle) {
+  SituationGenerator generator(library, scene, model, seed);
+  SuccessScenes placer(library, scene, model, generator);
+  RandomStream& random = generator.random();
+  RandomStream truths = RandomStream(seed).child(0x7275746855ULL);  // the truth's own stream
+  const std::vector<ContainerModel>& sources = generator.sources();
+  const std::vector<ContainerModel>& receivers = generator.receivers();
+  const std::vector<std::string>& classes = infeasibleClasses();
+  std::vector<Scene> scenes;
+  for (long i = 0; i < trials; ++i) {
+    const ContainerModel& source = sources[static_cast<std::size_t>(i) % sources.size()];
+    const ContainerModel& receiver = receivers[random.uniformIndex(receivers.size())];
+    Scene sc;
+    sc.told = placer.draw(source, receiver, random);
+    sc.spreading = receiver.inner.height < kMinReceiverDepth;
+    const std::vector<MaterialModel> materials = passing(library, source);
+    if (materials.empty()) throw Error("bench success: no material passes the opening of " + source.name);
+    sc.material = materials[random.uniformIndex(materials.size())];
+    const double source_capacity = InnerVolume(source).capacity() * sc.material.bulk_density;
+    const double receiver_capacity = InnerVolume(receiver).capacity() * sc.material.bulk_density;
+    sc.fill = random.uniform(kFillLow, kFillHigh) * source_capacity;
+    sc.target = std::min(random.uniform(kTargetLow, kTargetHigh) * receiver_capacity, kTargetOfFill * sc.fill);
+    sc.feasible = i % kInfeasibleEvery != kInfeasibleEvery - 1;
+    if (!sc.feasible) {
+      sc.infeasible_class = classes[static_cast<std::size_t>(i / kInfeasibleEvery) % classes.size()];
+      placer.makeInfeasible(sc.told, sc.infeasible_class);
+    }
+    RandomStream trial = truths.child(static_cast<std::uint64_t>(i));
+    sc.truth = perturbWorld(sc.told, sc.material, sc.fill, FlowModelParameters{}, PerturbationParameters{}, trial);
+    if (oracle) {  // the robot is told the truth
+      sc.told = sc.truth.situation;
+      sc.material = sc.truth.material;
+      sc.fill = sc.truth.fill;
+    }
+    scenes.push_back(std::move(sc));
+  }
+  return scenes;
+}
+
+/// Runs one trial and judges it from the truth.
+Outcome runTrial(const Scene& sc, const std::shared_ptr<KinematicModel>& model, PlannerContext& context,
+                 ExperienceStore& store, SkillSelector& selector, std::uint64_t seed, PouringResult& result) {
+  SimulatedRobotOptions options;
+  options.seed = seed;
+  options.flow = sc.truth.flow;
+  options.scale_bias = sc.truth.scale_bias;
+  options.scale_lag = sc.truth.scale_lag;
+  options.held_mass_sensor = false;  // the shipped parallel grippers carry no fingertip sensors
+  SimulatedRobot robot(model, sc.truth.situation, sc.truth.material, sc.truth.fill, options);
+  PouringRequest request;
+  request.target_amount = sc.target;
+  request.max_flow_duration = kMaxFlowDuration;
+  request.material = sc.material;
+  request.known_fill = sc.fill;
+  request.spreading = sc.spreading;
+  request.store = &store;
+  request.selector = &selector;
+  request.seed = seed;
+  PouringProcedure procedure(robot, context, sc.told, request);
+  result = procedure.run();
+
+  const SimulatedTruth truth = robot.truth();
+  Outcome o;
+  o.poured = result.flow.duration > 0.0;
+  o.truth_poured = truth.in_receiver + truth.in_flight;
+  o.belief_poured = result.poured;
+  o.spilled = truth.spilled;
+  if (truth.collided) o.collision = truth.collision_a + " / " + truth.collision_b;
+  const Pose start = sc.truth.situation.source_pose;
+  const Pose end = robot.sourcePose();
+  const double moved = (end.translation() - start.translation()).head<2>().norm();
+  const double tilt = std::acos(std::clamp(end.linear().col(2).z(), -1.0, 1.0));
+  const bool returned = !robot.holding() && !truth.slipped && moved <= kPlaceTolerance && tilt <= kUprightTolerance;
+  const double error = o.truth_poured - sc.target;
+  const bool over = error > tolerance(sc.target), under = error < -tolerance(sc.target);
+  const bool spilled = truth.spilled > kSpillLimit * sc.target;
+  o.success = !over && !under && !spilled && !truth.collided && returned;
+  if (o.success) return o;
+  if (!sc.feasible) o.failure = "infeasible_scene";
+  else if (truth.collided) o.failure = "execution_collision";
+  else if (truth.slipped) o.failure = "dropped";
+  else if (result.failure == PouringFailure::Planning) o.failure = "planning";
+  else if (result.failure == PouringFailure::FlowControl) o.failure = "flow_timeout";
+  else if (over) o.failure = "overshoot";
+  else if (under) o.failure = "undershoot";
+  else if (spilled) o.failure = "spill";
+  else if (!returned) o.failure = "not_returned";
+  else o.failure = "execution";
+  return o;
+}
+
+/// Mean of |x| over values.
+double meanAbs(const std::vector<double>& values) {
+  std::vector<double> a;
+  for (double v : values) a.push_back(std::abs(v));
+  return mean(a);
+}
+
+/// Nearest-rank p90 of |x| over values.
+double p90Abs(const std::vector<double>& values) {
+  std::vector<double> a;
+  for (double v : values) a.push_back(std::abs(v));
+  return nearestRankQuantile(a, 0.9);
+}
+
+Json tallies(const std::map<std::string, Tally>& by) {
+  Json json;
+  for (const auto& [name, t] : by) {
+    Json row;
+    row.set("scenes", t.scenes);
+    row.set("successes", t.successes);
+    json.set(name, row);
+  }
+  return json;
+}
+
 }  // namespace
 
 CLI::App* addSuccessBench(CLI::App& bench, SuccessBenchSettings& settings) {
   CLI::App* success = bench.add_subcommand(
-      "success", "the whole pouring procedure on random simulated scenes (seed 001 Table 3)");
-  addRobotOption(*success, settings.robot, "a shipped robot; its default scene is the base scene");
+      "success", "the whole pouring procedure on random simulated scenes, judged from the simulator's truth (seed 001 Table 3)");
+  addRobotOption(*success, settings.robot, "a shipped robot; its default scene's table is the base scene");
   addCountOption(*success, "--trials", "N", settings.trials, "random scenes, a tenth of them infeasible", kDefaultTrials,
                  kQuickTrials);
   success->add_option("--episodes", settings.episodes, "passes over the same scenes, the experience store and its poison kept (default " +
                           std::to_string(settings.episodes) + ")")
       ->type_name("E")->transform(cli::positiveInteger());
-  addSeedOption(*success, settings.seed, "seeds the scenes, the planners and the simulator");
+  addSeedOption(*success, settings.seed, "seeds the scenes, the truth, the planners and the simulator");
   success->add_option("--only", settings.only, "run trial I alone (the scenes are still drawn in full: the same scene)")
       ->type_name("I")->transform(cli::nonNegativeInteger());
+  success->add_flag("--oracle", settings.oracle, "tell the robot the simulator's truth (poses, dimensions, fill, material)");
   success->add_flag("--quick", settings.quick, "a short run: " + std::to_string(kQuickTrials) + " trials");
   success->add_flag("--verbose", settings.verbose, "explain every failure");
   addJsonOption(*success, settings.json);
@@ -165,46 +327,7 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   const SceneModel scene = library.scene(robot_name + "_default");
   const auto model = std::make_shared<KinematicModel>(library.robot(scene.robot));
   PlannerContext context(model);
-  SituationGenerator generator(library, scene, *model, seed);
-  {
-    std::vector<std::string> sources, receivers;
-    for (const ContainerModel& c : generator.receivers())
-      if (c.inner.height >= kMinReceiverDepth) receivers.push_back(c.name);
-    generator.restrict({}, receivers);
-    // Sources some receiver placement can serve (geometry only; checked on a separate stream).
-    SituationGenerator probe(library, scene, *model, seed + 1);
-    probe.restrict({}, receivers);
-    for (const ContainerModel& c : probe.sources()) {
-      bool usable = false;
-      for (int k = 0; k < kUsableProbes && !usable; ++k) usable = probe.pourable(probe.drawWith(c));
-      if (usable && sources.size() < kContainers) sources.push_back(c.name);
-    }
-    generator.restrict(sources, receivers);
-  }
-
-  // The scenes, drawn before anything runs.
-  std::vector<Scene> scenes;
-  RandomStream& random = generator.random();
-  for (long i = 0; i < trials; ++i) {
-    const ContainerModel& source = generator.sources()[static_cast<std::size_t>(i) % generator.sources().size()];
-    Scene sc;
-    for (int attempt = 0;; ++attempt) {
-      if (attempt == kMaxRedraws) throw Error("bench success: no pourable placement for " + source.name);
-      sc.situation = generator.drawWith(source);
-      if (generator.pourable(sc.situation)) break;
-    }
-    const std::vector<MaterialModel> materials = freeFlowing(library, source);
-    if (materials.empty()) throw Error("bench success: no free-flowing material for " + source.name);
-    sc.material = materials[random.uniformIndex(materials.size())];
-    const double source_capacity = InnerVolume(source).capacity() * sc.material.bulk_density;
-    const double receiver_capacity = InnerVolume(sc.situation.receiver).capacity() * sc.material.bulk_density;
-    sc.fill = kFillFraction * source_capacity;
-    sc.target = std::min(random.uniform(kTargetLow, kTargetHigh) * receiver_capacity, kTargetOfFill * sc.fill);
-    sc.feasible = i % kInfeasibleEvery != kInfeasibleEvery - 1;
-    if (!sc.feasible)
-      sc.situation.source_pose.translation() = generator.beyondReach(sc.situation.source_pose.translation());
-    scenes.push_back(sc);
-  }
+  const std::vector<Scene> scenes = drawScenes(library, scene, *model, seed, trials, settings.oracle);
 
   // The experience store: a real SQLite file, kept across episodes.
   const std::filesystem::path store_path = std::filesystem::temp_directory_path() /
@@ -222,8 +345,10 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   std::vector<std::string> row_order;
   StateRow total;
   std::map<std::string, long> failures_by_class{{"infeasible_scene", 0}, {"planning", 0}, {"execution_collision", 0},
-                                                {"execution", 0}, {"flow_timeout", 0}, {"spill", 0}};
-  long infeasible_reported_success = 0, regrasps = 0;
+                                                {"execution", 0}, {"flow_timeout", 0}, {"spill", 0},
+                                                {"overshoot", 0}, {"undershoot", 0}, {"dropped", 0},
+                                                {"not_returned", 0}};
+  long regrasps = 0;
   const auto wall_start = std::chrono::steady_clock::now();
   double sim_seconds = 0.0;
   {
@@ -234,40 +359,19 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
       for (std::size_t i : run) {
         const Scene& sc = scenes[i];
         if (verbose) std::cerr << "episode " << e + 1 << " trial " << i << " ...\r" << std::flush;
-        SimulatedRobotOptions options;
-        options.seed = seed * 7919u + 1000u * static_cast<std::uint64_t>(e) + i;
-        SimulatedRobot robot(model, sc.situation, sc.material, sc.fill, options);
-        const std::string key = sc.situation.source.name + "/" + sc.material.name;
+        const std::uint64_t trial_seed = seed * 7919u + 1000u * static_cast<std::uint64_t>(e) + i;
+        const std::string key = sc.told.source.name + "/" + sc.material.name;
         if (!selectors.count(key)) selectors.emplace(key, SkillSelector::flowControl());
-        PouringRequest request;
-        request.target_amount = sc.target;
-        request.max_flow_duration = kMaxFlowDuration;
-        request.material = sc.material;
-        request.known_fill = sc.fill;
-        request.store = &store;
-        request.selector = &selectors.at(key);
-        request.seed = options.seed;
-        PouringProcedure procedure(robot, context, sc.situation, request);
-        const PouringResult result = procedure.run();
-        const SimulatedTruth truth = robot.truth();
+        PouringResult result;
+        const Outcome o = runTrial(sc, model, context, store, selectors.at(key), trial_seed, result);
         sim_seconds += result.duration;
-        Outcome o;
-        const bool spilled = truth.spilled > kSpillTolerance * sc.target;
-        o.success = result.success && !truth.collided && !spilled;
-        if (!o.success) {
-          if (!sc.feasible) o.failure = "infeasible_scene";
-          else if (truth.collided) o.failure = "execution_collision";
-          else if (result.failure == PouringFailure::Planning) o.failure = "planning";
-          else if (result.failure == PouringFailure::FlowControl) o.failure = "flow_timeout";
-          else if (result.success && spilled) o.failure = "spill";
-          else o.failure = "execution";
-        }
-        if (verbose && !o.success && sc.feasible)
-          std::cerr << "\nepisode " << e + 1 << " trial " << i << " " << key << " -> " << sc.situation.receiver.name
-                    << ": " << o.failure << " at " << result.failed_state << ": " << result.reason << " (poured "
-                    << 1e3 * truth.in_receiver << " g of " << 1e3 * sc.target << " g, spilled " << 1e3 * truth.spilled
-                    << " g; collision " << truth.collision_a << "/" << truth.collision_b << "; skills";
         if (verbose && !o.success && sc.feasible) {
+          std::cerr << "\nepisode " << e + 1 << " trial " << i << " " << key << " -> " << sc.told.receiver.name
+                    << (sc.spreading ? " (spreading)" : "") << ": " << o.failure << " at " << result.failed_state << ": "
+                    << result.reason << " (truly poured " << 1e3 * o.truth_poured << " g of " << 1e3 * sc.target
+                    << " g, believed " << 1e3 * o.belief_poured << " g, spilled " << 1e3 * o.spilled << " g; "
+                    << (o.collision.empty() ? "" : "collision " + o.collision + "; ") << "fill told "
+                    << 1e3 * sc.fill << " g, true " << 1e3 * sc.truth.fill << " g; skills";
           for (const std::string& skill : result.flow.skills_used) std::cerr << " " << skill;
           std::cerr << "; regrasps " << result.regrasps << "; max theta " << result.flow.max_theta << ", tilt limit "
                     << result.flow.tilt_limit << (result.flow.tilt_limited ? " (limited)" : "") << ")\n";
@@ -280,7 +384,6 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
           total.seconds += result.duration;
           total.plan_ms += result.plan_ms;
           if (!o.success) ++failures_by_class[o.failure];
-          if (o.success && !sc.feasible) ++infeasible_reported_success;
           regrasps += result.regrasps;
         }
         successes += o.success;
@@ -292,31 +395,79 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   std::filesystem::remove(store_path);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
-  // Success rates over the scenes not labelled infeasible.
+  // Success rates over the scenes not labelled infeasible; learning both ways.
   std::vector<double> episode_rates;
   for (const std::vector<Outcome>& ep : outcomes) {
     long ok = 0;
     for (std::size_t i : run) ok += scenes[i].feasible && ep[i].success;
     episode_rates.push_back(feasible ? double(ok) / double(feasible) : 0.0);
   }
-  long first_failures = 0, recovered = 0, successes = 0;
+  long first_failures = 0, recovered = 0, successes = 0, regressions = 0, repairs = 0;
   for (std::size_t i : run) {
     if (!scenes[i].feasible) continue;
     successes += outcomes[0][i].success;
+    for (std::size_t e = 1; e < outcomes.size(); ++e) {
+      regressions += outcomes[e - 1][i].success && !outcomes[e][i].success;
+      repairs += !outcomes[e - 1][i].success && outcomes[e][i].success;
+    }
     if (outcomes[0][i].success) continue;
     ++first_failures;
     if (episodes > 1 && outcomes[1][i].success) ++recovered;
   }
+  const auto [ci_low, ci_high] = wilsonInterval(successes, feasible);
+
+  // Accuracy (episode 1, feasible scenes whose flow control ran) and the tallies by part.
+  std::vector<double> granular_errors, liquid_errors, all_errors, gaps;
+  long overshoots = 0, undershoots = 0;
+  double spilled_total = 0.0;
+  std::map<std::string, Tally> by_source, by_material, by_receiver;
+  std::map<std::string, std::pair<long, long>> infeasible_by_class;  // scenes, reported successes
+  for (const std::string& c : infeasibleClasses()) infeasible_by_class[c] = {0, 0};
+  for (std::size_t i : run) {
+    const Scene& sc = scenes[i];
+    const Outcome& o = outcomes[0][i];
+    if (!sc.feasible) {
+      auto& [count, reported] = infeasible_by_class[sc.infeasible_class];
+      ++count;
+      reported += o.success;
+      continue;
+    }
+    for (auto* by : {&by_source, &by_material, &by_receiver}) {
+      const std::string& name = by == &by_source ? sc.told.source.name : by == &by_material ? sc.material.name : sc.told.receiver.name;
+      Tally& t = (*by)[name];
+      ++t.scenes;
+      t.successes += o.success;
+    }
+    if (!o.poured) continue;
+    const double error = o.truth_poured - sc.target;
+    (sc.material.kind == MaterialKind::Liquid ? liquid_errors : granular_errors).push_back(error);
+    all_errors.push_back(error);
+    gaps.push_back(o.belief_poured - o.truth_poured);
+    overshoots += error > tolerance(sc.target);
+    undershoots += error < -tolerance(sc.target);
+    spilled_total += o.spilled;
+  }
+  long infeasible_reported_success = 0;
+  for (const auto& [name, counts] : infeasible_by_class) infeasible_reported_success += counts.second;
 
   Json json;
   json.set("robot", robot_name);
   json.set("trials", trials);
   json.set("episodes", episodes);
   json.set("seed", static_cast<long long>(seed));
+  json.set("oracle", settings.oracle);
+  Json criterion;
+  criterion.set("tolerance_g", 1e3 * kToleranceMass);
+  criterion.set("tolerance_share", kToleranceShare);
+  criterion.set("spill_limit_share", kSpillLimit);
+  criterion.set("place_tolerance_m", kPlaceTolerance);
+  criterion.set("judged_by", "simulator truth");
+  json.set("criterion", criterion);
   json.set("infeasible", infeasible);
   json.set("infeasible_reported_success", infeasible_reported_success);
   json.set("successes", successes);
   json.set("success_rate", feasible ? double(successes) / double(feasible) : 0.0);
+  json.set("success_rate_ci95", std::vector<double>{ci_low, ci_high});
   std::string rates_text = "[";
   for (std::size_t e = 0; e < episode_rates.size(); ++e)
     rates_text += (e ? ", " : "") + fixed(episode_rates[e], 4);
@@ -326,9 +477,41 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
            episodes > 1 && first_failures > 0 ? double(recovered) / double(first_failures)
                                               : std::numeric_limits<double>::quiet_NaN());
   json.set("first_episode_failures", first_failures);
+  if (episodes > 1) {
+    json.set("regressions", regressions);
+    json.set("repairs", repairs);
+    json.set("store_contribution", episode_rates[1] - episode_rates[0]);
+  }
+  Json accuracy;
+  accuracy.set("pours", static_cast<long>(all_errors.size()));
+  accuracy.set("granular_pours", static_cast<long>(granular_errors.size()));
+  accuracy.set("granular_mean_abs_error_g", 1e3 * meanAbs(granular_errors));
+  accuracy.set("granular_p90_abs_error_g", 1e3 * p90Abs(granular_errors));
+  accuracy.set("liquid_pours", static_cast<long>(liquid_errors.size()));
+  accuracy.set("liquid_mean_abs_error_g", 1e3 * meanAbs(liquid_errors));
+  accuracy.set("liquid_p90_abs_error_g", 1e3 * p90Abs(liquid_errors));
+  accuracy.set("mean_abs_error_g", 1e3 * meanAbs(all_errors));
+  accuracy.set("bias_g", 1e3 * mean(all_errors));
+  accuracy.set("overshoots", overshoots);
+  accuracy.set("undershoots", undershoots);
+  accuracy.set("mean_spill_g", all_errors.empty() ? 0.0 : 1e3 * spilled_total / double(all_errors.size()));
+  accuracy.set("belief_truth_mean_abs_gap_g", 1e3 * meanAbs(gaps));
+  accuracy.set("belief_truth_bias_g", 1e3 * mean(gaps));
+  json.set("accuracy", accuracy);
   Json classes;
   for (const auto& [name, count] : failures_by_class) classes.set(name, count);
   json.set("failures_by_class", classes);
+  Json infeasible_json;
+  for (const auto& [name, counts] : infeasible_by_class) {
+    Json row;
+    row.set("scenes", counts.first);
+    row.set("reported_success", counts.second);
+    infeasible_json.set(name, row);
+  }
+  json.set("infeasible_by_class", infeasible_json);
+  json.set("by_source", tallies(by_source));
+  json.set("by_material", tallies(by_material));
+  json.set("by_receiver", tallies(by_receiver));
   json.set("regrasps", regrasps);
   std::vector<Json> states;
   std::vector<std::vector<std::string>> table;
@@ -353,26 +536,50 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   json.set("sim_seconds", sim_seconds);
   json.set("realtime_factor", wall > 0.0 ? sim_seconds / wall : 0.0);
 
+  const double rate = feasible ? double(successes) / double(feasible) : 0.0;
+  const std::string rate_text = fixed(rate, 3) + " [" + fixed(ci_low, 3) + ", " + fixed(ci_high, 3) + "]";
+  const std::string accuracy_text =
+      "granular " + fixed(1e3 * meanAbs(granular_errors), 1) + " g mean / " + fixed(1e3 * p90Abs(granular_errors), 1) +
+      " g p90 (" + std::to_string(granular_errors.size()) + " pours), liquid " + fixed(1e3 * meanAbs(liquid_errors), 1) +
+      " g mean (" + std::to_string(liquid_errors.size()) + "), bias " + fixed(1e3 * mean(all_errors), 1) + " g, " +
+      std::to_string(overshoots) + " overshoots, " + std::to_string(undershoots) + " undershoots; belief - truth " +
+      fixed(1e3 * meanAbs(gaps), 1) + " g mean abs";
+  std::string infeasible_text;
+  for (const auto& [name, counts] : infeasible_by_class)
+    infeasible_text += " " + name + " " + std::to_string(counts.second) + "/" + std::to_string(counts.first) + ";";
+  std::string failures_text;
+  for (const auto& [name, count] : failures_by_class)
+    if (count > 0 && name != "infeasible_scene") failures_text += " " + name + " " + std::to_string(count) + ";";
+
   out << "decant bench success: " << robot_name << ", " << trials << " trials (" << infeasible
-      << " infeasible by construction), " << episodes << " episode(s)\n";
+      << " infeasible by construction), " << episodes << " episode(s), judged from the simulator's truth"
+      << (settings.oracle ? " (oracle: the robot told the truth)" : " (the world perturbed from the robot's belief)")
+      << "\n";
   const std::vector<std::string> header{"state", "mean sim [s]", "mean plan [ms]", "executions (failures)"};
   printTable(out, header, table);
-  out << "success rate (feasible scenes, episode 1): " << fixed(feasible ? double(successes) / double(feasible) : 0.0, 3)
-      << "; per episode " << rates_text << "; simulated " << fixed(sim_seconds, 0) << " s in " << fixed(wall, 1)
-      << " s wall\n";
+  out << "success rate (feasible scenes, episode 1, 95 % Wilson interval): " << rate_text << "; per episode "
+      << rates_text;
+  if (episodes > 1) out << "; regressions " << regressions << ", repairs " << repairs;
+  out << "\naccuracy: " << accuracy_text << "\nfailures (feasible scenes):" << (failures_text.empty() ? " none" : failures_text)
+      << "\ninfeasible scenes reported a success, by class:" << infeasible_text << "\nsimulated " << fixed(sim_seconds, 0)
+      << " s in " << fixed(wall, 1) << " s wall\n";
   out << json.dump() << '\n';
   if (!settings.json.empty()) writeJsonFile(settings.json, json);
   if (!settings.markdown.empty()) {
     std::ofstream md(settings.markdown);
     if (!md) throw Error("bench success: cannot write '" + settings.markdown + "'");
     md << "# decant bench success: " << robot_name << "\n\n" << trials << " trials, " << infeasible
-       << " infeasible by construction, " << episodes << " episode(s), seed " << seed << ".\n\n";
+       << " infeasible by construction, " << episodes << " episode(s), seed " << seed << ", judged from the simulator's truth"
+       << (settings.oracle ? " with the robot told the truth (--oracle)" : " in a world perturbed from the robot's belief")
+       << ".\n\n";
     md << "| state | mean sim [s] | mean plan [ms] | executions (failures) |\n| --- | --- | --- | --- |\n";
     for (const auto& row : table) md << "| " << row[0] << " | " << row[1] << " | " << row[2] << " | " << row[3] << " |\n";
-    md << "\nSuccess rate on feasible scenes, episode 1: " << fixed(feasible ? double(successes) / double(feasible) : 0.0, 3)
-       << "; per episode " << rates_text << ".\n\nFailures by class (episode 1):";
-    for (const auto& [name, count] : failures_by_class) md << " " << name << " " << count << ";";
-    md << "\n";
+    md << "\nSuccess rate on feasible scenes, episode 1: " << rate_text << " (95 % Wilson interval); per episode "
+       << rates_text;
+    if (episodes > 1) md << "; regressions " << regressions << ", repairs " << repairs;
+    md << ".\n\nAccuracy: " << accuracy_text << ".\n\nFailures by class (episode 1):"
+       << (failures_text.empty() ? " none" : failures_text) << "\n\nInfeasible scenes reported a success, by class:"
+       << infeasible_text << "\n";
   }
   return 0;
 }

@@ -115,6 +115,7 @@ struct SuccessBenchSettings {
   long episodes = 2;                 ///< --episodes E: passes over the same scenes, the store kept.
   std::uint64_t seed = 1;            ///< --seed S.
   std::optional<std::uint64_t> only; ///< --only I: trial I alone.
+  bool oracle = false;               ///< --oracle: the robot is told the simulator's truth.
   bool quick = false;                ///< --quick.
   bool verbose = false;              ///< --verbose: explain every failure.
   std::string json;                  ///< --json FILE (empty: none).

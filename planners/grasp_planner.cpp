@@ -202,6 +202,14 @@ GraspPlan GraspPlanner::doSolve(const GraspRequest& request, const Termination& 
     plan.report.message = "the current state collides in the planning world";
     return plan;
   }
+  // A source wider than any grasp can hold is an outcome, not misuse: the pour is refused with why.
+  const double width = s.source.graspable->width;
+  if (width > k.max_width) {
+    plan.status = PlanStatus::Infeasible;
+    plan.report.message = "no grasp can hold '" + s.source.name + "': its graspable width " + std::to_string(width) +
+                          " m exceeds the widest grasp, " + std::to_string(k.max_width) + " m";
+    return plan;
+  }
   {
     const GraspProblem problem(context, request);
     const ContainerScaleGuard scale(context, k.margin_factor);

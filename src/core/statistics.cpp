@@ -1,5 +1,7 @@
 #include "decant/core/statistics.hpp"
 
+#include "decant/core/error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -29,6 +31,21 @@ double nearestRankQuantile(std::vector<double> values, double q) {
   const std::size_t index = rank < 1.0 ? 0 : static_cast<std::size_t>(rank) - 1;
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(index), values.end());
   return values[index];
+}
+
+std::pair<double, double> wilsonInterval(long successes, long trials, double z) {
+  require(trials >= 0, "trials", "must be >= 0");
+  require(successes >= 0 && successes <= trials, "successes", "must lie in [0, trials]");
+  require(std::isfinite(z) && z > 0.0, "z", "must be finite and > 0");
+  if (trials == 0) return {0.0, 1.0};
+  // Wilson 1927: (p + z^2 / 2n +- z sqrt(p (1 - p) / n + z^2 / 4n^2)) / (1 + z^2 / n).
+  const double n = static_cast<double>(trials);
+  const double p = static_cast<double>(successes) / n;
+  const double z2 = z * z;
+  const double centre = p + z2 / (2.0 * n);
+  const double spread = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n));
+  const double scale = 1.0 + z2 / n;
+  return {std::max(0.0, (centre - spread) / scale), std::min(1.0, (centre + spread) / scale)};
 }
 
 }  // namespace decant

@@ -10,4 +10,5 @@ decant_layer(sim
     sdh_hand_sim.cpp
     flow_model.cpp
     simulated_robot.cpp
+    world_perturbation.cpp
   PUBLIC_DEPS decant::skills decant::tactile decant::collision decant::kinematics decant::model decant::core Eigen3::Eigen)

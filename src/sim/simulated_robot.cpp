@@ -87,6 +87,10 @@ void requireOptions(const SimulatedRobotOptions& o) {
   requirePositive(o.max_joint_step, "options.max_joint_step");
   requirePositive(o.max_grip_force, "options.max_grip_force");
   requirePositive(o.grip_friction, "options.grip_friction");
+  requireNonNegative(o.scale_lag, "options.scale_lag");
+  require(std::isfinite(o.scale_bias), "options.scale_bias", "is not finite");
+  requireNonNegative(o.min_stream_width, "options.min_stream_width");
+  requireNonNegative(o.stream_width_share, "options.stream_width_share");
   require(std::isfinite(o.max_grasp_tilt) && o.max_grasp_tilt >= 0.0 && o.max_grasp_tilt <= 0.5 * kPi,
           "options.max_grasp_tilt", "must lie in [0, pi/2]");
 }
@@ -123,7 +127,7 @@ struct SimulatedRobot::Impl {
   bool reference_stale = true;            ///< Re-based on the actual edge at the next pouring step.
 
   // Sensors, drawn once per control step.
-  double last_inflow = 0.0, last_dt = 0.0;
+  double scale = 0.0, last_scale_change = 0.0, last_dt = 0.0; ///< The scale's lagged reading of the landed mass [kg] and its last change.
   std::deque<std::pair<double, double>> in_flight;  ///< (landing time, mass) of the stream in the air, oldest first.
   double amount_noise = 0.0, flow_noise = 0.0, held_noise = 0.0;
 
@@ -135,6 +139,7 @@ struct SimulatedRobot::Impl {
   // Static geometry.
   std::vector<Eigen::Vector2d> receiver_mouth;  ///< World xy of the receiver's mouth polygon.
   double receiver_mouth_z = 0.0;                ///< Mean world height of the receiver's mouth [m].
+  double stream_width = 0.0;                    ///< Diameter of the stream's footprint at landing [m] (the header).
   Eigen::AlignedBox3d table_box;                ///< World bounding box of the table.
 
   Impl(std::shared_ptr<const KinematicModel> m, const Situation& situation, const MaterialModel& material,
@@ -148,6 +153,7 @@ struct SimulatedRobot::Impl {
       receiver_mouth.emplace_back(w.x(), w.y());
       receiver_mouth_z += w.z() / static_cast<double>(state.receiver.mouth.size());
     }
+    stream_width = std::max(options.min_stream_width, options.stream_width_share * state.source.inner.mouth_opening);
     table_box.setEmpty();
     for (const CollisionShape& s : state.table.shapes)
       table_box.extend(s.shape.boundingBox(state.table.pose * s.origin));
@@ -228,13 +234,13 @@ struct SimulatedRobot::Impl {
     const double out = flow.lastOutflow();
     if (out > 0.0) {
       double fall_time = 0.0;
-      if (landsInReceiver(source, fall_time)) {
+      const double landing = out * shareInReceiver(source, fall_time);
+      if (landing > 0.0) {
         // It reaches the receiver (and its scale) after the fall.
-        in_flight.emplace_back(time + dt + fall_time, out);
-        truth.in_flight += out;
-      } else {
-        truth.spilled += out;
+        in_flight.emplace_back(time + dt + fall_time, landing);
+        truth.in_flight += landing;
       }
+      truth.spilled += out - landing;
     }
     double inflow = 0.0;
     while (!in_flight.empty() && in_flight.front().first <= time + dt + kTimeEpsilon) {
@@ -245,7 +251,10 @@ struct SimulatedRobot::Impl {
     truth.in_flight = std::max(0.0, truth.in_flight - inflow);
     if (in_flight.empty()) truth.in_flight = 0.0;
     truth.held = flow.materialMass();
-    last_inflow = inflow;
+    // The scale: a first-order lag of the landed mass.
+    const double follow = options.scale_lag > 0.0 ? 1.0 - std::exp(-dt / options.scale_lag) : 1.0;
+    last_scale_change = follow * (truth.in_receiver - scale);
+    scale += last_scale_change;
     last_dt = dt;
     drawNoise();
     time += dt;
@@ -254,9 +263,9 @@ struct SimulatedRobot::Impl {
 
   /// Ballistic stream (see the header): from the lip at the exit speed along the mouth's normal
   /// (launched horizontally when the normal points up, as a stream over a weir; along the normal
-  /// when it points down, as from an inverted bottle), falling to the receiver's mouth height;
-  /// true when it lands inside the mouth polygon.
-  bool landsInReceiver(const Pose& source, double& fall_time) const {
+  /// when it points down, as from an inverted bottle), falling to the receiver's mouth height; the
+  /// share of its footprint disc that lands inside the mouth polygon (0..1).
+  double shareInReceiver(const Pose& source, double& fall_time) const {
     const Vec3 lip = source * flow.lipPoint();
     // Outwards from the container's centre (not the mouth's, whose direction flips at 90 deg of tilt).
     Vec3 outward = lip - source * state.source.bounding_box.center();
@@ -272,7 +281,21 @@ struct SimulatedRobot::Impl {
     fall_time =
         fall > 0.0 ? (velocity.z() + std::sqrt(velocity.z() * velocity.z() + 2.0 * kGravity * fall)) / kGravity : 0.0;
     const Vec3 landing = lip + fall_time * Vec3(velocity.x(), velocity.y(), 0.0);
-    return insidePolygon(Eigen::Vector2d(landing.x(), landing.y()), receiver_mouth);
+    const double radius = 0.5 * stream_width;
+    // The footprint's points: the centre, then rings of 6 at a third and two thirds of the radius
+    // and of 6 on the rim, turned by 30 deg against each other.
+    int inside = 0, points = 0;
+    for (int ring = 0; ring <= 3; ++ring) {
+      const int count = ring == 0 ? 1 : 6;
+      for (int k = 0; k < count; ++k) {
+        const double a = kPi / 3.0 * k + (ring % 2 == 0 ? kPi / 6.0 : 0.0);
+        const double r = radius * ring / 3.0;
+        inside += insidePolygon(Eigen::Vector2d(landing.x() + r * std::cos(a), landing.y() + r * std::sin(a)),
+                                receiver_mouth);
+        ++points;
+      }
+    }
+    return static_cast<double>(inside) / points;
   }
 
   /// The grip model (header): the held source at `source`, accelerated by `acceleration`, slips
@@ -619,16 +642,16 @@ Pose SimulatedRobot::edgePose() const {
   return impl_->toolPose(impl_->state.joints) * impl_->edge_in_tool.value_or(Pose::Identity());
 }
 
-double SimulatedRobot::pouredAmount() const { return impl_->truth.in_receiver + impl_->amount_noise; }
+double SimulatedRobot::pouredAmount() const { return impl_->scale + impl_->options.scale_bias + impl_->amount_noise; }
 
 double SimulatedRobot::flowRate() const {
   const Impl& r = *impl_;
-  const double rate = r.last_dt > 0.0 ? r.last_inflow / r.last_dt : 0.0;
+  const double rate = r.last_dt > 0.0 ? r.last_scale_change / r.last_dt : 0.0;
   return rate + r.flow_noise;
 }
 
 std::optional<double> SimulatedRobot::heldMaterialMass() const {
-  if (!impl_->holding()) return std::nullopt;
+  if (!impl_->holding() || !impl_->options.held_mass_sensor) return std::nullopt;
   return impl_->flow.materialMass() + impl_->held_noise;
 }
 

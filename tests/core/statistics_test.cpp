@@ -1,6 +1,7 @@
 // The one mean, median and nearest-rank quantile the service and the benchmarks report.
 
 #include "decant/core/statistics.hpp"
+#include "decant/core/error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -56,6 +57,32 @@ TEST(Statistics, NearestRankQuantileAgreesWithSortingOnRandomSamples) {
     }
     EXPECT_EQ(median(v), n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2])) << n;
   }
+}
+
+TEST(Statistics, WilsonIntervalMatchesPublishedValues) {
+  // Newcombe 1998, Table I: 81 of 263 gives 0.2553-0.3662 (95 %); 15 of 148 gives 0.0624-0.1605.
+  const auto [low, high] = wilsonInterval(81, 263);
+  EXPECT_NEAR(low, 0.2553, 5e-5);
+  EXPECT_NEAR(high, 0.3662, 5e-5);
+  const auto [low2, high2] = wilsonInterval(15, 148);
+  EXPECT_NEAR(low2, 0.0624, 5e-5);
+  EXPECT_NEAR(high2, 0.1605, 5e-5);
+  // All or nothing stays inside [0, 1] and is not a point.
+  const auto all = wilsonInterval(30, 30);
+  EXPECT_DOUBLE_EQ(all.second, 1.0);
+  EXPECT_LT(all.first, 1.0);
+  EXPECT_GT(all.first, 0.85);
+  const auto none = wilsonInterval(0, 30);
+  EXPECT_DOUBLE_EQ(none.first, 0.0);
+  EXPECT_GT(none.second, 0.0);
+  EXPECT_EQ(wilsonInterval(0, 0), std::make_pair(0.0, 1.0));
+}
+
+TEST(Statistics, WilsonIntervalRefusesImpossibleCounts) {
+  EXPECT_THROW(wilsonInterval(5, 4), InvalidArgument);
+  EXPECT_THROW(wilsonInterval(-1, 4), InvalidArgument);
+  EXPECT_THROW(wilsonInterval(1, -4), InvalidArgument);
+  EXPECT_THROW(wilsonInterval(1, 4, 0.0), InvalidArgument);
 }
 
 }  // namespace

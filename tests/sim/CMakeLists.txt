@@ -10,5 +10,5 @@ decant_test(sim_test
 
 # The simulated robot: real FCL world, real IK, real flow model.
 decant_test(sim_robot_test
-  SOURCES simulated_robot_test.cpp
+  SOURCES simulated_robot_test.cpp world_perturbation_test.cpp
   LIBS decant::sim decant::planners)

@@ -518,6 +518,75 @@ TEST(SimulatedRobot, TiltingBesideTheReceiverSpills) {
   EXPECT_LT(std::abs(robot->flowRate()), 5 * robot->flow().parameters().flow_noise);
 }
 
+/// Holds the prepared pour at the pouring location: grasp, lift, carry, lower; `options` given.
+std::unique_ptr<SimulatedRobot> robotAtThePouringLocation(const Situation& situation, SimulatedRobotOptions options) {
+  auto robot = std::make_unique<SimulatedRobot>(setup().model, situation, material(), fillMass(), options);
+  executeGrasp(*robot);
+  Pose up = robot->toolPose();
+  up.translation().z() += 0.05;
+  EXPECT_TRUE(straightTo(*robot, up, 1.0).ok);
+  EXPECT_TRUE(moveTo(*robot, pourPlan().prepour_pose, 4).ok);
+  EXPECT_TRUE(straightTo(*robot, pourPlan().pour_pose, pourPlan().lowering.duration()).ok);
+  return robot;
+}
+
+TEST(SimulatedRobot, TheScaleLagsTheLandedMassAndReadsItsBias) {
+  ASSERT_TRUE(pourPlan().ok()) << pourPlan().report.message;
+  SimulatedRobotOptions lagging;
+  lagging.seed = 1;
+  lagging.scale_lag = 0.2;
+  lagging.scale_bias = 0.02;
+  auto robot = robotAtThePouringLocation(setup().situation, lagging);
+  const double noise = 5 * robot->flow().parameters().amount_noise;
+  EXPECT_NEAR(robot->pouredAmount(), 0.02, noise);  // nothing landed: the bias alone
+  robot->setPouringEdge(pouringEdgeInTool());
+  robot->commandPouring({0.3, Vec3::Zero()});
+  double largest_lag = 0.0;
+  while (robot->pouringAngle() < 1.2) {
+    ASSERT_TRUE(robot->wait(0.02).ok);
+    largest_lag = std::max(largest_lag, robot->truth().in_receiver + 0.02 - robot->pouredAmount());
+  }
+  robot->commandPouring({});
+  // While it pours, the reading falls behind what landed by about flow x lag (rice at a few
+  // tens of grams per second: several grams), far beyond the noise.
+  EXPECT_GT(largest_lag, 0.002);
+  // Held still long after the last grain, the reading settles on the landed mass plus the bias.
+  robot->commandPouring({-0.3, Vec3::Zero()});
+  while (robot->pouringAngle() > 0.1) ASSERT_TRUE(robot->wait(0.02).ok);
+  robot->commandPouring({});
+  ASSERT_TRUE(robot->wait(3.0).ok);
+  EXPECT_GT(robot->truth().in_receiver, 0.01);
+  EXPECT_NEAR(robot->pouredAmount(), robot->truth().in_receiver + 0.02, noise);
+}
+
+TEST(SimulatedRobot, AHandWithoutAMassSensorReportsNoHeldMass) {
+  SimulatedRobotOptions options;
+  options.held_mass_sensor = false;
+  SimulatedRobot robot(setup().model, heldSituation(), material(), fillMass(), options);
+  ASSERT_TRUE(robot.holding());
+  EXPECT_FALSE(robot.heldMaterialMass().has_value());
+  EXPECT_TRUE(makeRobot(heldSituation())->heldMaterialMass().has_value());
+}
+
+TEST(SimulatedRobot, AStreamWiderThanTheMouthSpillsMostOfIt) {
+  ASSERT_TRUE(pourPlan().ok()) << pourPlan().report.message;
+  // The receiver's mouth shrunk to a 2 mm pinhole at its centre: a stream at least 5 mm wide
+  // lands there with at most its centre point (1 of 19), the rest is spilled.
+  Situation pinhole = setup().situation;
+  const Vec3 centre = pinhole.receiver.mouthCentre();
+  pinhole.receiver.mouth.clear();
+  for (int k = 0; k < 12; ++k)
+    pinhole.receiver.mouth.push_back(centre + 0.001 * Vec3(std::cos(kPi * k / 6), std::sin(kPi * k / 6), 0.0));
+  SimulatedRobotOptions options;
+  options.seed = 1;
+  auto robot = robotAtThePouringLocation(pinhole, options);
+  tiltAndHold(*robot, 0.3, 1.2, 10.0, 2.0);
+  const SimulatedTruth truth = robot->truth();
+  ASSERT_GT(truth.spilled + truth.in_receiver, 0.02);
+  EXPECT_LE(truth.in_receiver, (truth.spilled + truth.in_receiver) / 19.0 + 1e-9);
+  expectMassConserved(truth);
+}
+
 /// A short deterministic episode: lift, tip, hold; returns the truth and a sensor trace.
 std::pair<SimulatedTruth, std::vector<double>> episode(std::uint64_t seed) {
   auto robot = makeRobot(heldSituation(), seed);
@@ -652,6 +721,12 @@ TEST(SimulatedRobot, MisuseNamesTheArgument) {
   frictionless.grip_friction = 0.0;
   EXPECT_TRUE(has(misuse([&] { SimulatedRobot(setup().model, s, material(), 0.1, frictionless); }),
                   "options.grip_friction"));
+  SimulatedRobotOptions lag;
+  lag.scale_lag = -0.2;
+  EXPECT_TRUE(has(misuse([&] { SimulatedRobot(setup().model, s, material(), 0.1, lag); }), "options.scale_lag"));
+  SimulatedRobotOptions bias;
+  bias.scale_bias = std::nan("");
+  EXPECT_TRUE(has(misuse([&] { SimulatedRobot(setup().model, s, material(), 0.1, bias); }), "options.scale_bias"));
   Situation wrong = s;
   wrong.joints.resize(3);
   EXPECT_TRUE(has(misuse([&] { SimulatedRobot(setup().model, wrong, material(), 0.1); }), "situation.joints"));

@@ -100,7 +100,8 @@ private:
 };
 
 /// Plans a grasp (seed 001 §7.2.1) and re-checks it in the validation world: StartInCollision
-/// when the current state collides at true size, else the stack with the containers scaled by
+/// when the current state collides at true size, Infeasible ("no grasp can hold ...") when the
+/// source's graspable width exceeds max_width, else the stack with the containers scaled by
 /// margin_factor, then the pre-grasp state and the approach re-checked at true size.
 class GraspPlanner : public WorkspacePlanner<GraspRequest, GraspPlan> {
 public:

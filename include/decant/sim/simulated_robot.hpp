@@ -20,8 +20,16 @@
 //   normal is vertical. It falls freely to the height of the receiver's mouth (the mean height of
 //   its mouth points); where that point lies inside the receiver's mouth polygon (world xy), the mass
 //   lands in the receiver when its fall is over (the receiver's scale sees it then; until then it
-//   is in flight), else it is spilled. The stream's width, the source's own velocity,
-//   air drag and the stream hitting a rim or the receiver's outside are ignored.
+//   is in flight), else it is spilled. The stream lands as a disc of diameter
+//   max(min_stream_width, stream_width_share * the source's mouth opening) about that point; the
+//   share of the disc inside the polygon (19 points: the centre and rings at 1/3 and 2/3 of the
+//   radius, and the rim) lands, the rest is spilled. The source's own velocity, air drag and the
+//   stream hitting a rim or the receiver's outside are ignored.
+// - Scale: the receiver's scale follows the landed mass with a first-order lag of time constant
+//   scale_lag (r += (1 - exp(-dt / lag)) (m - r) per control step) and reads r + scale_bias plus
+//   the flow model's amount noise; flowRate() is the reading's change over the last control step
+//   plus the flow noise. heldMaterialMass() is a tactile mass sensor: when held_mass_sensor is
+//   false (a hand without fingertip sensors) it reports nothing.
 // - Collisions: contacts between the source and the hand links never count (held, or with the
 //   gripper around it at a grasp); nor does the source resting on the table (a contact of at
 //   most 1 mm depth), so a source grasped where it stands can be lifted.
@@ -88,6 +96,11 @@ struct SimulatedRobotOptions {
   /// closing fingers hold the source [rad]: the grasp planner's rule (REFERENCE §1 "grasp": tilt
   /// within +-45 deg), stated here as the hand's physics, not read from the planner.
   double max_grasp_tilt = deg2rad(45.0);
+  double scale_lag = 0.0;          ///< Time constant of the receiver scale's first-order lag [s] (0: none).
+  double scale_bias = 0.0;         ///< Constant offset of the receiver scale's reading [kg].
+  bool held_mass_sensor = true;    ///< heldMaterialMass() reports the held material (a tactile mass estimate) when true.
+  double min_stream_width = 0.005; ///< Ours: the narrowest stream footprint at landing [m] (a few grains, a thin jet).
+  double stream_width_share = 0.5; ///< Ours: the stream's footprint as a share of the source's mouth opening.
   FlowModelParameters flow;        ///< The flow model's constants.
   std::uint64_t seed = 0;          ///< Seeds the flow model and the sensor noise.
 };
@@ -97,7 +110,7 @@ struct SimulatedTruth {
   double in_receiver = 0.0;  ///< Material that landed in the receiver [kg].
   double spilled = 0.0;      ///< Material that missed it [kg].
   double held = 0.0;         ///< Material still in the source [kg].
-  double in_flight = 0.0;    ///< Material falling towards the receiver, not landed yet [kg].
+  double in_flight = 0.0;    ///< Material falling towards the receiver, not landed yet [kg] (all of it lands in the receiver).
   double grip_force = 0.0;   ///< The force gripWithForce holds the source with [N]; 0 after a position grasp or while nothing is held.
   bool slipped = false;      ///< The held source slipped from the grip and was dropped (the grip model in the header comment).
   bool collided = false;     ///< A motion hit something.
@@ -150,9 +163,9 @@ public:
   void commandPouring(const PouringCommand& command) override;
   double pouringAngle() const override;  ///< Sum of the tilt steps achieved (within the IK tolerance).
   Pose edgePose() const override;  ///< The tool pose itself before setPouringEdge.
-  double pouredAmount() const override;  ///< Ground truth plus the flow model's amount noise.
-  double flowRate() const override;      ///< Inflow to the receiver over the last control step plus noise.
-  std::optional<double> heldMaterialMass() const override; ///< The held material plus amount noise, when holding.
+  double pouredAmount() const override;  ///< The scale's lagged reading of the landed mass, its bias and the amount noise.
+  double flowRate() const override;      ///< The scale reading's change over the last control step per second, plus noise.
+  std::optional<double> heldMaterialMass() const override; ///< The held material plus amount noise, when holding and held_mass_sensor.
 
   /// What the sensors do not see.
   SimulatedTruth truth() const;
