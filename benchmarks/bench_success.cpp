@@ -31,7 +31,8 @@
 // the robot is told: poses (5 mm, 2 deg), dimensions (+-2 mm), the fill (+-25 %), the material
 // (+-30 %), the flow constants (+-30 %), a scale bias (+-10 g) and a 0.2 s scale lag. The robot
 // is told the nominal fill (known_fill) and has no held-mass sensor (the shipped parallel grippers
-// carry no fingertip sensors), so what it holds it knows only from that and the flow. With
+// carry no fingertip sensors), so what it holds it knows only from that and the flow; it knows its
+// scale's time constant (0.2 s, as a datasheet gives it; FlowSkillParameters::sensor_lag). With
 // --oracle the robot is told the truth (the same truth as without it, so the cost of not knowing
 // is the difference of the two rates).
 //
@@ -233,7 +234,9 @@ Outcome runTrial(const Scene& sc, const std::shared_ptr<KinematicModel>& model, 
   request.store = &store;
   request.selector = &selector;
   request.seed = seed;
-  PouringProcedure procedure(robot, context, sc.told, request);
+  PouringParameters parameters;
+  parameters.flow.sensor_lag = PerturbationParameters{}.scale_lag;  // the scale's datasheet lag, as a real robot knows it
+  PouringProcedure procedure(robot, context, sc.told, request, parameters);
   result = procedure.run();
 
   const SimulatedTruth truth = robot.truth();

@@ -7,6 +7,7 @@ decant_layer(skills
     state_machine.cpp
     robot_clock.cpp
     forwarding_robot.cpp
+    collision_guard.cpp
     flow_monitor.cpp
     flow_skills.cpp
     onset_controller.cpp

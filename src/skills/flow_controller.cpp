@@ -141,7 +141,7 @@ struct FlowController::Impl {
     const Vec3 edge = robot.edgePose().translation();
     Vec3 v = Vec3::Zero();
     if (!ctx->vibrating()) {
-      const double error = head_target - edge.z();
+      const double error = head_target + ctx->headRaise() - edge.z();
       if (std::abs(error) > p.head_deadband) v.z() = std::clamp(p.head_gain * error, -p.head_speed, p.head_speed);
       const double room = lowestSourcePoint() - (table_height + p.table_clearance);
       if (room < 0.0)

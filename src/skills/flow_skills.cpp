@@ -34,7 +34,10 @@ void requireParameters(const FlowSkillParameters& p) {
   requireNonNegative(p.min_phi_bout, "parameters.min_phi_bout");
   requirePositive(p.angle_tolerance, "parameters.angle_tolerance");
   require(p.max_back_refusals >= 0, "parameters.max_back_refusals", "must not be negative");
+  requireNonNegative(p.escape_rise, "parameters.escape_rise");
+  requireNonNegative(p.max_escape_rise, "parameters.max_escape_rise");
   requireNonNegative(p.settle_time, "parameters.settle_time");
+  requireNonNegative(p.sensor_lag, "parameters.sensor_lag");
   require(std::isfinite(p.resume_shortfall) && p.resume_shortfall >= 0.0 && p.resume_shortfall < 1.0,
           "parameters.resume_shortfall", "must lie in [0, 1)");
 }
@@ -143,6 +146,12 @@ bool FlowSkillContext::noteRefusal(double theta) {
     tilt_velocity_ = 0.0;
   } else if (applied_tilt_ < 0.0) {
     if (++back_refusals_ > parameters_.max_back_refusals) return false;
+    // Turning back swings the source's far side down: lift away from what is below first, up to
+    // max_escape_rise in all.
+    if (head_raise_ + parameters_.escape_rise > parameters_.max_escape_rise + 1e-12) return false;
+    head_raise_ += parameters_.escape_rise;
+    tilt_velocity_ = 0.0;
+    head_velocity_ = Vec3(0.0, 0.0, parameters_.escape_rise / parameters_.control_step);
   } else {
     return false;  // refused while standing still: nothing to give up
   }
@@ -377,16 +386,20 @@ double FlowSkillContext::leadTime() const {
 }
 
 bool FlowSkillContext::targetReached() {
-  const double amount = monitor_.amount();
+  const double amount = monitor_.poured();
   const double lead = leadTime();
-  const double arriving = setup_.onset ? lead_scale_ * std::max(0.0, monitor_.observedFlow()) * lead : 0.0;
+  const double flow = std::max(0.0, monitor_.observedFlow());
+  // A lagging sensor has not shown flow x lag of what already landed (a first-order lag in steady flow).
+  const double unseen = flow * parameters_.sensor_lag;
+  const double arriving = (setup_.onset ? lead_scale_ * flow * lead : 0.0) + unseen;
   const bool reached = amount + arriving >= setup_.goal.target_amount;
   if (reached) {
     target_was_reached_ = true;
     stop_time_ = robot_.time();
     stop_amount_ = amount;
     stop_arriving_ = arriving;
-    stop_lead_ = lead;
+    // The reading settles within about three time constants of the sensor's lag after the last landing.
+    stop_lead_ = lead + 3.0 * parameters_.sensor_lag;
     stop_settled_ = false;
   }
   return reached;
@@ -399,7 +412,7 @@ StopCheck FlowSkillContext::checkStop() {
     return StopCheck::Settling;
   // Decided once per stop: the readings are noisy, and a check repeated over them would find a low one.
   stop_settled_ = true;
-  const double amount = monitor_.amount();
+  const double amount = monitor_.poured();
   if (amount >= setup_.goal.target_amount - parameters_.resume_shortfall * setup_.capacity_mass) return StopCheck::Settled;
   if (stop_arriving_ > 0.0) lead_scale_ *= std::clamp((amount - stop_amount_) / stop_arriving_, 0.0, 1.0);
   target_was_reached_ = false;
@@ -421,9 +434,10 @@ bool FlowClock::wait(double seconds) {
   const double start = robot.time();
   MotionResult result = robot.wait(seconds);
   for (int attempt = 0; !result.ok; ++attempt) {
-    // Only "ik" while flow control runs is a limit; a robot that refuses without letting time
-    // pass gets two more tries with what the context gave up.
-    if (result.reason != "ik" || !context_.active()) {
+    // Only "ik" (the arm cannot) and "blocked" (a collision guard will not) while flow control
+    // runs are limits; a robot that refuses without letting time pass gets two more tries with
+    // what the context gave up.
+    if ((result.reason != "ik" && result.reason != "blocked") || !context_.active()) {
       last_failure_ = result;
       return false;
     }

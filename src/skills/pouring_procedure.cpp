@@ -9,6 +9,7 @@
 #include "decant/model/scene_model.hpp"
 #include "decant/planners/outcome.hpp"
 #include "decant/planners/tipping_check.hpp"
+#include "decant/skills/collision_guard.hpp"
 #include "decant/skills/onset_controller.hpp"
 
 #include <chrono>
@@ -88,6 +89,7 @@ struct PouringProcedure::Impl {
   std::vector<Vec3> spreading_points;
   JointTrajectory last_trajectory;  ///< The last motion executed.
   JointTrajectory lift;             ///< The lift off the table after the grasp (reversed to put the source back).
+  std::unique_ptr<CollisionGuardedRobot> guard;  ///< Flow control's robot: the robot behind a collision guard.
   std::unique_ptr<FlowController> flow;
   Pose place_source_pose;  ///< Where the source goes back to.
   int grasp_attempts = 0, pour_attempts = 0;
@@ -591,7 +593,11 @@ struct PouringProcedure::Impl {
     // opening (a liquid, or grains at most 1/jam_ratio of it, REFERENCE §5) is tipped only.
     if (request.spreading || !mayJam(situation.source, request.material, parameters.jam_ratio)) f.skills = {"tipping"};
     f.seed = seeds.nextWord();
-    flow = std::make_unique<FlowController>(robot, f, parameters.flow);
+    // Flow control moves the arm by velocity commands no planner checked: a guard refuses every
+    // step that would collide in the planning world, the source held as planned.
+    context.setSituation(now());
+    guard = std::make_unique<CollisionGuardedRobot>(robot, context, parameters.flow.control_step);
+    flow = std::make_unique<FlowController>(*guard, f, parameters.flow);
     clock.delegateTo(flow.get());
     return flow->machine();
   }
@@ -722,11 +728,12 @@ PouringResult PouringProcedure::run() {
   Impl& s = *impl_;
   s.result = PouringResult{};
   const double start = s.robot.time();
+  const double tare = s.robot.pouredAmount();  // the receiver's scale before anything was poured
   s.result.trace.setListener(s.request.on_state);
   const MachineStatus status = s.top->run(s.clock, s.result.trace, s.parameters.flow.control_step);
   s.result.trace.setListener({});
   s.result.duration = s.robot.time() - start;
-  s.result.poured = s.robot.pouredAmount();
+  s.result.poured = s.robot.pouredAmount() - tare;
   if (s.flow) s.result.flow = s.flow->result();
   // The innermost failed visit: children are entered after their parents.
   for (const TraceEntry& e : s.result.trace.entries())

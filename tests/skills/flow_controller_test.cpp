@@ -373,6 +373,56 @@ TEST(FlowController, AStopPredictedTooEarlyResumesUntilTheTargetIsIn) {
   }
 }
 
+/// A robot at the pouring location whose receiver scale has `bias` [kg] and a first-order lag of `lag` [s].
+std::unique_ptr<SimulatedRobot> robotWithScale(const PourScene& s, std::uint64_t seed, double bias, double lag) {
+  SimulatedRobotOptions options;
+  options.seed = seed;
+  options.scale_bias = bias;
+  options.scale_lag = lag;
+  return std::make_unique<SimulatedRobot>(s.model, s.at_pour, s.library.material("rice"), kRiceFill, options);
+}
+
+TEST(FlowController, TheTargetCountsFromTheReadingAtTheStartSoAScaleBiasCancels) {
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  const double target = 0.06;
+  for (const double bias : {-0.03, 0.03}) {
+    auto robot = robotWithScale(s, 51, bias, 0.0);
+    FlowController controller(*robot, flowRequest(s, "rice", kRiceFill, target, 30.0));
+    Trace trace;
+    const FlowControlResult r = controller.run(trace);
+    ASSERT_EQ(r.status, MachineStatus::Ended) << r.failure;
+    // A reading of the absolute scale would stop 30 g early or late.
+    EXPECT_NEAR(robot->truth().in_receiver, target, 0.005) << "bias " << bias;
+    EXPECT_NEAR(r.poured, target, 0.005) << "bias " << bias;
+  }
+}
+
+TEST(FlowController, KnowingTheScaleLagCutsTheOvershoot) {
+  // A scale lagging 0.2 s has not shown flow x 0.2 s of what already landed when the stop is
+  // decided; counting it (sensor_lag) brings the true amount back towards the target.
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  const double target = 0.06, lag = 0.2;
+  double error[2] = {0.0, 0.0};
+  for (int known = 0; known < 2; ++known) {
+    for (std::uint64_t seed : {81, 82, 83, 84}) {
+      auto robot = robotWithScale(s, seed, 0.0, lag);
+      FlowControlParameters parameters;
+      parameters.sensor_lag = known == 1 ? lag : 0.0;
+      FlowControlRequest request = flowRequest(s, "rice", kRiceFill, target, 30.0);
+      request.skills = {"tipping"};
+      FlowController controller(*robot, request, parameters);
+      Trace trace;
+      const FlowControlResult r = controller.run(trace);
+      ASSERT_EQ(r.status, MachineStatus::Ended) << r.failure;
+      error[known] += (robot->truth().in_receiver - target) / 4.0;
+    }
+  }
+  EXPECT_GT(error[0], 0.002) << "the lagging scale was expected to make the stop late";
+  EXPECT_LT(std::abs(error[1]), 0.5 * error[0]) << "unknown lag " << error[0] << " kg, known " << error[1] << " kg";
+}
+
 TEST(FlowController, MisuseNamesTheArgument) {
   const PourScene& s = scene("cup_wide");
   ASSERT_TRUE(s.ok);

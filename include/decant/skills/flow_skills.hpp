@@ -84,14 +84,17 @@ struct FlowSkillParameters {
   double min_phi_bout = 0.5;                 ///< Ours: a shaking-B bout shorter than this reports no score (reportFailure) [s].
   double angle_tolerance = 1e-3;             ///< Ours: theta within this of 0 or the limit counts as there [rad].
   int max_back_refusals = 50;                ///< Ours: refused back-rotation steps in a row (1 s) that fail flow control.
+  double escape_rise = 0.005;                ///< Ours: each refused back-rotation step lifts the edge this much in one control step instead, and raises head control's target as much [m].
+  double max_escape_rise = 0.1;              ///< Ours: back-rotation refusals lift the edge at most this much in all before they fail flow control [m].
   double settle_time = 0.3;                  ///< Ours: after a stop on the target, the stream has settled once no flow was seen this long, and the predicted arrival is this long past [s].
   double resume_shortfall = 0.01;            ///< Ours: a settled reading more than this share of the receiver's capacity mass below the target makes a stop on the target premature (checkStop()) [-].
+  double sensor_lag = 0.0;                   ///< Ours: the time constant of the amount sensor's first-order lag [s] (a scale's settling, from its datasheet or a step test); the stop counts flow x sensor_lag as landed but not yet read.
   FlowMonitorParameters monitor;             ///< Flow detection.
 };
 
 /// The Common stop condition's goal (seed 001 Fig. 7).
 struct FlowGoal {
-  double target_amount = 0.0;  ///< a_trg: material in the receiver at which to stop [kg].
+  double target_amount = 0.0;  ///< a_trg: material to pour into the receiver, counted from the reading when flow control began [kg].
   double max_duration = 60.0;  ///< t_max since flow control started [s].
 };
 
@@ -191,8 +194,12 @@ public:
   /// edge motion (head height: that height becomes a floor or ceiling; spreading: the point is
   /// skipped; shaking or tapping: the strokes stop for this skill run) is dropped and the tilt
   /// kept; a pure tilt increase makes theta the arm's limit (the tilt is held); a refused
-  /// back-rotation is retried, and fails flow control after max_back_refusals in a row.
+  /// back-rotation (something below the turning source: the table, a flat receiver's rim) lifts
+  /// the edge instead for this step, head control's target raised by escape_rise, and is retried;
+  /// max_back_refusals in a row, or lifting beyond max_escape_rise, fail flow control.
   bool noteRefusal(double theta);
+  /// How far refused back-rotations raised head control's target height [m].
+  double headRaise() const noexcept { return head_raise_; }
   /// Called by FlowClock after every step the robot took.
   void noteStep() { back_refusals_ = 0; }
   /// Lowest edge height head-height control may command (where the arm refused to go lower) [m].
@@ -245,8 +252,9 @@ public:
   void halt();
 
   // ---- Common stop condition (seed 001 Fig. 7) ----------------------------------------------------
-  /// True once the receiver holds a_trg (the reading; with the onset controller, the reading plus
-  /// the flow still to arrive, leadScale() * flow * leadTime()).
+  /// True once the receiver holds a_trg: the amount poured since begin() (the reading less the
+  /// reading then, so a scale's bias cancels) plus flow * sensor_lag (landed, not yet read) and,
+  /// with the onset controller, the flow still to arrive, leadScale() * flow * leadTime().
   bool targetReached();
   /// True once t_max passed since begin().
   bool timeUp() const;
@@ -305,6 +313,7 @@ private:
   std::optional<double> head_floor_, head_ceiling_;
   bool spreading_refused_ = false, vibration_refused_ = false;
   int back_refusals_ = 0;
+  double head_raise_ = 0.0;
 
   ShakeKind shake_kind_ = ShakeKind::None;
   bool vibration_active_ = false, vibration_stopping_ = false;

@@ -143,7 +143,7 @@ struct PouringResult {
   PouringFailure failure = PouringFailure::None;
   std::string failed_state;         ///< "machine/state" where it failed ("" on success).
   std::string reason;               ///< One line for people.
-  double poured = 0.0;              ///< Amount the robot's sensor reports at the end [kg].
+  double poured = 0.0;              ///< The robot's amount reading at the end minus at the start [kg] (a tared scale).
   double duration = 0.0;            ///< Robot-clock duration [s].
   double plan_ms = 0.0;             ///< Planning wall time summed over all queries [ms].
   int regrasps = 0;                 ///< Re-grasps executed.

@@ -1,0 +1,44 @@
+#!/usr/bin/env python3
+"""bench success holds on any seed (issue 19 §5): three seeds of 30 trials each, every seed's rate
+inside the other seeds' 95 % Wilson intervals, and on no seed an infeasible scene reported a success
+(per class). Usage: success_seeds.py DECANT OUTDIR [SEED ...]"""
+
+import json
+import os
+import subprocess
+import sys
+
+
+def main() -> int:
+    decant, out_dir = sys.argv[1], sys.argv[2]
+    seeds = [int(s) for s in sys.argv[3:]] or [1, 2, 3]
+    os.makedirs(out_dir, exist_ok=True)
+    runs = {}
+    for seed in seeds:
+        path = os.path.join(out_dir, f"bench_success_seed{seed}.json")
+        subprocess.run([decant, "bench", "success", "--trials", "30", "--episodes", "1", "--seed", str(seed),
+                        "--json", path], check=True, stdout=subprocess.DEVNULL)
+        with open(path) as f:
+            runs[seed] = json.load(f)
+    failures = []
+    for seed, run in runs.items():
+        print(f"seed {seed}: success rate {run['success_rate']:.3f}, 95 % interval "
+              f"[{run['success_rate_ci95'][0]:.3f}, {run['success_rate_ci95'][1]:.3f}]")
+        for name, row in run["infeasible_by_class"].items():
+            if row["reported_success"]:
+                failures.append(f"seed {seed}: {row['reported_success']} infeasible '{name}' scene(s) reported a success")
+        for other, other_run in runs.items():
+            low, high = other_run["success_rate_ci95"]
+            if other != seed and not low <= run["success_rate"] <= high:
+                failures.append(f"seed {seed}'s rate {run['success_rate']:.3f} lies outside seed {other}'s interval "
+                                f"[{low:.3f}, {high:.3f}]")
+        if sum(row["scenes"] for row in run["infeasible_by_class"].values()) != run["infeasible"]:
+            failures.append(f"seed {seed}: the infeasible classes do not add up to the infeasible scenes")
+    for f in failures:
+        print(f)
+    print("success_seeds: ok" if not failures else f"success_seeds: {len(failures)} failure(s)")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
