@@ -32,7 +32,9 @@
 // (+-30 %), the flow constants (+-30 %), a scale bias (+-10 g) and a 0.2 s scale lag. The robot
 // is told the nominal fill (known_fill) and has no held-mass sensor (the shipped parallel grippers
 // carry no fingertip sensors), so what it holds it knows only from that and the flow; it knows its
-// scale's time constant (0.2 s, as a datasheet gives it; FlowSkillParameters::sensor_lag). With
+// scale's time constant (0.2 s, as a datasheet gives it; FlowSkillParameters::sensor_lag) and the
+// spreads of its fill and material estimates (+-25 %, +-30 %: the onset controller slows from the
+// earliest onset they allow; OnsetParameters::mass_uncertainty, friction_uncertainty). With
 // --oracle the robot is told the truth (the same truth as without it, so the cost of not knowing
 // is the difference of the two rates).
 //
@@ -235,7 +237,11 @@ Outcome runTrial(const Scene& sc, const std::shared_ptr<KinematicModel>& model, 
   request.selector = &selector;
   request.seed = seed;
   PouringParameters parameters;
-  parameters.flow.sensor_lag = PerturbationParameters{}.scale_lag;  // the scale's datasheet lag, as a real robot knows it
+  const PerturbationParameters spreads;
+  parameters.flow.sensor_lag = spreads.scale_lag;  // the scale's datasheet lag, as a real robot knows it
+  // How far the told fill and material may be off, as the robot's error model knows it.
+  parameters.flow.onset.mass_uncertainty = spreads.fill;
+  parameters.flow.onset.friction_uncertainty = spreads.material;
   PouringProcedure procedure(robot, context, sc.told, request, parameters);
   result = procedure.run();
 

@@ -34,7 +34,8 @@ void requireParameters(const FlowControlParameters& p) {
 }
 
 std::vector<std::string> allowedSkills(const FlowControlRequest& r) {
-  if (!r.spreading_points.empty()) return {"tipping"};  // seed 001 §5.4: spreading uses only tipping
+  // Seed 001 §5.4: spreading uses only tipping (unless a jam-prone material needs shaking; ours).
+  if (!r.spreading_points.empty() && !r.spread_with_skills) return {"tipping"};
   require(!r.skills.empty(), "request.skills", "must name at least one skill");
   std::set<std::string> seen;
   const auto& known = flowSkillNames();

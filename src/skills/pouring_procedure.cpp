@@ -590,8 +590,11 @@ struct PouringProcedure::Impl {
     f.phi_learner = request.phi_learner;
     f.spreading_points = spreading_points;
     // Shaking and tapping break arches (seed 001 §8.1.2); a material that cannot jam in this
-    // opening (a liquid, or grains at most 1/jam_ratio of it, REFERENCE §5) is tipped only.
-    if (request.spreading || !mayJam(situation.source, request.material, parameters.jam_ratio)) f.skills = {"tipping"};
+    // opening (a liquid, or grains at most 1/jam_ratio of it, REFERENCE §5) is tipped only. Spread
+    // (seed 001 §5.4: tipping alone), a material that may jam keeps the other skills (ours).
+    const bool may_jam = mayJam(situation.source, request.material, parameters.jam_ratio);
+    if (!may_jam) f.skills = {"tipping"};
+    f.spread_with_skills = request.spreading && may_jam;
     f.seed = seeds.nextWord();
     // Flow control moves the arm by velocity commands no planner checked: a guard refuses every
     // step that would collide in the planning world, the source held as planned.

@@ -31,9 +31,9 @@
 // height at the start, so it only corrects drift) at up to 0.02 m/s (REFERENCE §2), is never moved
 // down so that the source's lowest point comes closer to the table than a clearance, and rises when
 // it is closer; it leaves the edge alone while shaking or tapping strokes move it. Spreading mode
-// (seed 001 §5.4): only tipping, and the same thread moves the edge through the given world points
-// (in the horizontal plane; the height stays head control's) at a speed proportional to the observed
-// flow.
+// (seed 001 §5.4): only tipping (the request's skills with spread_with_skills, for a material that
+// may jam; ours), and the same thread moves the edge through the given world points (in the
+// horizontal plane; the height stays head control's) at a speed proportional to the observed flow.
 //
 // Nesting machine() in another machine: run that machine on clock() (FlowClock), so that the arm's
 // "ik" refusals become the tilt limit instead of ending the run; read result() after it ended.
@@ -90,6 +90,9 @@ struct FlowControlRequest {
   SkillSelector* selector = nullptr;   ///< Learning state in/out (null: a fresh flowControl()).
   OnlineParameterLearner* phi_learner = nullptr; ///< Null: fixed_phi.
   std::vector<Vec3> spreading_points;  ///< World; non-empty: spreading mode.
+  /// Ours: spreading may use `skills` (shaking, tapping) rather than tipping alone; for a material
+  /// that may jam, which tipping alone cannot free (seed 001 §5.4 spreads sauce, which never jams).
+  bool spread_with_skills = false;
   std::optional<double> head_target_height; ///< World z for the edge (default: its height at the start).
   std::optional<double> tilt_limit;    ///< Largest tilt known to be reachable (planning's check) [rad]; none: the arm's refusals tell.
   std::uint64_t seed = 0;              ///< Seeds the skill selection.

@@ -49,6 +49,12 @@ struct OnsetParameters {
   double tolerance = 1e-3;          ///< Bisection tolerance of the onset tilt [rad].
   bool use_repose = true;           ///< Granular and powder surfaces stand at the static angle of repose atan(friction) (false: horizontal, as a liquid).
   double refresh_period = 0.2;      ///< While pouring, the onset is re-predicted for the mass left this often [s].
+  /// How far the held mass may exceed the estimate, as a share of it (0: the estimate is exact). A
+  /// fuller source flows earlier: the slow band starts at the onset for (1 + this) x the estimate.
+  double mass_uncertainty = 0.0;
+  /// How far the material's friction may fall short of the model's, as a share (0: exact). A
+  /// lower friction lowers the angle of repose: the slow band starts where such a surface would flow.
+  double friction_uncertainty = 0.0;
 };
 
 /// Predicts where the flow starts and when to stop early.
@@ -72,8 +78,11 @@ public:
   /// The onset tilt for `held_mass` [kg] from the rotation given to start() [rad].
   double onsetFor(double held_mass) const;
 
+  /// The earliest onset the uncertainties allow: held mass (1 + mass_uncertainty) x the estimate,
+  /// friction (1 - friction_uncertainty) x the model's [rad]; onset() when both are 0; requires active().
+  double earliestOnset() const;
   /// Find Flow's tilt velocity at `theta` [rad] with `max_velocity` the skill's theta-dot_max
-  /// (max_velocity when not active).
+  /// (max_velocity when not active): slow_velocity inside [earliestOnset() - margin, onset() + band].
   double findFlowVelocity(double theta, double max_velocity) const;
   /// Seconds of flow still to arrive after a stop decided now at `theta` [rad], with the stream
   /// falling `fall_height` [m] and the container turning back at `back_velocity` [rad/s] (> 0):
@@ -90,9 +99,12 @@ public:
 
 private:
   std::shared_ptr<const InnerVolume> volume_;
-  bool retains(double volume, double theta) const;
+  bool retains(double volume, double theta, double repose) const;
+  double onsetWith(double held_mass, double repose) const;
   double density_ = 0.0;
   double repose_ = 0.0;
+  double low_repose_ = 0.0;            ///< The angle of repose at the lowest friction the uncertainty allows [rad].
+  std::optional<double> earliest_;
   Vec3 axis_ = Vec3::UnitX();          ///< Tipping axis in the source frame.
   Eigen::Matrix3d upright_ = Eigen::Matrix3d::Identity();
   bool started_ = false;
