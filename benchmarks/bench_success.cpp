@@ -97,7 +97,8 @@ constexpr double kFillHigh = 0.6;         ///< ... highest.
 constexpr double kTargetLow = 0.1;        ///< Target as a share of the receiver's capacity, lowest.
 constexpr double kTargetHigh = 0.3;       ///< ... highest.
 constexpr double kTargetOfFill = 0.5;     ///< The target is at most this share of the told fill.
-constexpr double kMaxFlowDuration = 60.0; ///< t_max of flow control [s].
+constexpr double kMaxFlowDuration = 120.0;///< t_max of flow control [s]: two minutes, time for a trickle through a small opening.
+constexpr std::uint64_t kTrialStreams = 0x747269616cULL; ///< Child ids of the episodes' trial streams.
 constexpr double kMinReceiverDepth = 0.03;///< Receivers at least this deep are poured into [m]; shallower ones spread onto.
 
 /// One scene of the run: what the robot is told and the simulator's truth.
@@ -368,7 +369,8 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
       for (std::size_t i : run) {
         const Scene& sc = scenes[i];
         if (verbose) std::cerr << "episode " << e + 1 << " trial " << i << " ...\r" << std::flush;
-        const std::uint64_t trial_seed = seed * 7919u + 1000u * static_cast<std::uint64_t>(e) + i;
+        // Every (episode, trial) its own child stream of the seed: no two share a seed.
+        const std::uint64_t trial_seed = RandomStream(seed).child(kTrialStreams + static_cast<std::uint64_t>(e)).child(i).seed();
         const std::string key = sc.told.source.name + "/" + sc.material.name;
         if (!selectors.count(key)) selectors.emplace(key, SkillSelector::flowControl());
         PouringResult result;
@@ -464,12 +466,13 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   json.set("trials", trials);
   json.set("episodes", episodes);
   json.set("seed", static_cast<long long>(seed));
-  json.set("oracle", settings.oracle);
+  json.setBool("oracle", settings.oracle);
   Json criterion;
   criterion.set("tolerance_g", 1e3 * kToleranceMass);
   criterion.set("tolerance_share", kToleranceShare);
   criterion.set("spill_limit_share", kSpillLimit);
   criterion.set("place_tolerance_m", kPlaceTolerance);
+  criterion.set("upright_tolerance_rad", kUprightTolerance);
   criterion.set("judged_by", "simulator truth");
   json.set("criterion", criterion);
   json.set("infeasible", infeasible);

@@ -47,10 +47,13 @@ public:
 
   /// A free-standing situation with `source` and `receiver` placed independently on the reachable
   /// table area and 0..max_obstacles obstacles (the scene's own obstacles among the shapes they
-  /// take), the robot's start state free; throws Error after kMaxRedraws failed placements.
+  /// take; one that finds no free place in kMaxRedraws draws is left out), the robot's start state
+  /// free; throws Error after kMaxRedraws failed placements.
   Situation draw(const ContainerModel& source, const ContainerModel& receiver, RandomStream& random);
 
-  /// Makes `s` infeasible by construction in class `name` (one of infeasibleClasses()).
+  /// Makes `s` infeasible by construction in class `name` (one of infeasibleClasses()); the
+  /// changed scene is not re-checked for overlaps (a widened source may touch its neighbours): any
+  /// outcome but success is right for it.
   void makeInfeasible(Situation& s, const std::string& name) const;
 
   /// True when the tool can reach `position` (world) at the grasp height of `container` and

@@ -435,15 +435,17 @@ bool FlowClock::wait(double seconds) {
   MotionResult result = robot.wait(seconds);
   for (int attempt = 0; !result.ok; ++attempt) {
     // Only "ik" (the arm cannot) and "blocked" (a collision guard will not) while flow control
-    // runs are limits; a robot that refuses without letting time pass gets two more tries with
-    // what the context gave up.
+    // runs are limits; a robot that refuses without letting time pass gets up to three more tries
+    // with what the context gave up each time.
     if ((result.reason != "ik" && result.reason != "blocked") || !context_.active()) {
       last_failure_ = result;
       return false;
     }
     if (attempt >= 3 || !context_.noteRefusal(robot.pouringAngle())) {
       last_failure_ = result;
-      last_failure_.reason = "ik: the arm cannot turn the source back";
+      last_failure_.reason = result.reason == "blocked"
+                                 ? "blocked: the collision guard refuses every motion flow control has left"
+                                 : "ik: the arm cannot turn the source back";
       return false;
     }
     ++refusals_;

@@ -495,10 +495,18 @@ struct PouringProcedure::Impl {
   void afterPourPlanning(StateMachine& m) {
     if (pour.ok()) {
       if (request.spreading) {
+        // The stream lands as wide as the mouth it leaves, at most: the pattern keeps half that
+        // (and its own margin) inside the polygon, less where the polygon is too small for it.
         SpreadingRequest r;
         r.situation = pour_request.situation;
         r.parameters = parameters.spreading;
-        const SpreadingPlan plan = SpreadingPlanner().solve(r, termination());
+        const double half_stream = 0.5 * situation.source.inner.mouth_opening;
+        SpreadingPlan plan;
+        for (const double share : {1.0, 0.5, 0.0}) {
+          r.parameters.edge_margin = parameters.spreading.edge_margin + share * half_stream;
+          plan = SpreadingPlanner().solve(r, termination());
+          if (plan.ok()) break;
+        }
         if (!plan.ok()) return failWith(m, PouringFailure::Planning, "spreading pattern: " + plan.report.message);
         spreading_points = plan.world_points;
       }

@@ -35,7 +35,7 @@ struct PerturbationParameters {
   double flow_constants = 0.30;          ///< Largest relative change of the flow model's discharge constants (issue 19 §2: +-30 %).
   double scale_bias = 0.01;              ///< Ours: largest constant bias of the receiver's scale [kg].
   double scale_lag = 0.2;                ///< First-order lag of the receiver's scale [s] (issue 19 §2: 0.2 s).
-  /// No perturbation at all: the truth is the belief (the `--oracle` world).
+  /// No perturbation at all: the truth is what the robot is told, scale bias and lag included (0).
   static PerturbationParameters none();
 };
 

@@ -13,7 +13,7 @@
 // - theta is the robot's pouringAngle() about that frame's x axis, 0 at flow control's start
 //   (the pouring location, initial pouring angle included); it never goes below 0, and never above
 //   the tilt limit: the upside-down tilt (seed 001 §5.2.1's theta_max), lowered to where the arm
-//   refused to tilt further (a velocity step refused with reason "ik" is the arm's limit).
+//   refused to tilt further (a velocity step refused with reason "ik" or "blocked" is the limit).
 // - Shaking and tapping displacements are one-sided: the edge leaves its start position along the
 //   stroke direction taken in its rising sense and comes back, A/2 (1 - cos(2 pi t / T)), so the
 //   edge never goes below its start height and shaking never drives the source into the receiver.
@@ -28,8 +28,8 @@
 //   world's down projected on the container's x-y plane, towards the lip), as the flow model does.
 //   Without flow, shaking B's Find Flow stops past the predicted onset (shake_b_past_onset) rather
 //   than tilting on to the limit: a jammed bottle shows no flow to stop at.
-// - The arm may refuse a velocity step ("ik", see FlowClock and noteRefusal()); that is a limit
-//   the skills respect, not a failure. A "collision" (or any other refusal) fails flow control.
+// - The arm may refuse a velocity step ("ik"; a collision guard in front of it, "blocked"; see
+//   FlowClock and noteRefusal()); that is a limit the skills respect, not a failure. A "collision" (or any other refusal) fails flow control.
 // - Tapping (seed 001 §5.2.3) used the PR2's second gripper to tap the source (rtotap(), vibrate(),
 //   rtoinit()). Our robots have one arm, so the tap is emulated by short vertical impulses of the
 //   holding arm itself through the edge velocity (one-sided, a few millimetres, a tenth of a
@@ -189,7 +189,8 @@ public:
   double atLimitSince();
   /// True once the arm refused to tilt further; the refused theta is then tiltLimit()'s bound.
   bool tiltLimited() const noexcept { return arm_limit_.has_value(); }
-  /// Called by FlowClock when the robot refused a step with reason "ik" at theta = `theta`; says
+  /// Called by FlowClock when the robot refused a step with reason "ik" or "blocked" (a collision
+  /// guard, CollisionGuardedRobot) at theta = `theta`; says
   /// whether flow control can carry on. The refused command tells what the arm cannot do: an
   /// edge motion (head height: that height becomes a floor or ceiling; spreading: the point is
   /// skipped; shaking or tapping: the strokes stop for this skill run) is dropped and the tilt
@@ -329,8 +330,8 @@ private:
 };
 
 /// The clock of flow control: the robot's time and wait(), where, while the context is active(), a
-/// step the robot refuses with reason "ik" (the arm cannot tilt further; the robot stayed where it
-/// was) is the tilt limit: the context remembers it, the rest of the step runs with the tilt held
+/// step the robot refuses with reason "ik" or "blocked" (the arm cannot, or a collision guard will
+/// not, tilt further; the robot stayed where it was) is the tilt limit: the context remembers it, the rest of the step runs with the tilt held
 /// (and, if refused again, with the edge still). Any other refusal ("collision", ...) stops the
 /// clock, and with it the machine, as failed. Outside flow control it behaves like RobotClock, so
 /// a machine that nests a flow-control machine can run on it throughout.
@@ -342,7 +343,7 @@ public:
   bool wait(double seconds) override;
   /// The result of the last refused step that stopped the clock (ok when none did).
   const MotionResult& lastFailure() const noexcept { return last_failure_; }
-  /// Steps refused with reason "ik" so far.
+  /// Steps refused with reason "ik" or "blocked" so far.
   int refusals() const noexcept { return refusals_; }
 
 private:
