@@ -95,6 +95,7 @@ void FlowSkillContext::begin() {
   robot_.setPouringEdge(setup_.source_in_tool * edge);
   monitor_.reset();
   start_time_ = robot_.time();
+  edge_start_ = robot_.edgePose().translation();
   const Eigen::Matrix3d rotation = sourceRotation();
   const Vec3 axis = (rotation * edge.linear().col(0)).normalized();
   upside_down_ = turnOverTilt(rotation, axis);
@@ -146,12 +147,16 @@ bool FlowSkillContext::noteRefusal(double theta) {
     tilt_velocity_ = 0.0;
   } else if (applied_tilt_ < 0.0) {
     if (++back_refusals_ > parameters_.max_back_refusals) return false;
-    // Turning back swings the source's far side down: lift away from what is below first, up to
+    // Turning back swings the source's far side down: first lift away from what is below, and go
+    // back towards where flow control began (where the tipping was checked), up to
     // max_escape_rise in all.
     if (head_raise_ + parameters_.escape_rise > parameters_.max_escape_rise + 1e-12) return false;
     head_raise_ += parameters_.escape_rise;
     tilt_velocity_ = 0.0;
-    head_velocity_ = Vec3(0.0, 0.0, parameters_.escape_rise / parameters_.control_step);
+    const double speed = parameters_.escape_rise / parameters_.control_step;
+    const Eigen::Vector2d home = (edge_start_ - robot_.edgePose().translation()).head<2>();
+    head_velocity_ = Vec3(0.0, 0.0, speed);
+    if (home.norm() > 1e-4) head_velocity_.head<2>() = home.normalized() * std::min(speed, home.norm() / parameters_.control_step);
   } else {
     return false;  // refused while standing still: nothing to give up
   }

@@ -607,7 +607,9 @@ struct PouringProcedure::Impl {
     // Flow control moves the arm by velocity commands no planner checked: a guard refuses every
     // step that would collide in the planning world, the source held as planned.
     context.setSituation(now());
-    guard = std::make_unique<CollisionGuardedRobot>(robot, context, parameters.flow.control_step);
+    CollisionGuardOptions guard_options;
+    guard_options.control_step = parameters.flow.control_step;
+    guard = std::make_unique<CollisionGuardedRobot>(robot, context, guard_options);
     flow = std::make_unique<FlowController>(*guard, f, parameters.flow);
     clock.delegateTo(flow.get());
     return flow->machine();

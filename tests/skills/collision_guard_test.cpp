@@ -51,7 +51,7 @@ TEST(CollisionGuard, FlowControlStopsTiltingBeforeTheBoxInsteadOfHittingIt) {
   Situation perceived = s.at_pour;
   perceived.obstacles.push_back(box);
   context.setSituation(perceived);
-  CollisionGuardedRobot guarded(*robot, context, FlowControlParameters{}.control_step);
+  CollisionGuardedRobot guarded(*robot, context);
   ASSERT_TRUE(context.stateValid(robot->jointPositions(), robot->gripperOpening()))
       << "the box must stand clear of the start, padding included";
   FlowController controller(guarded, request);
@@ -72,7 +72,7 @@ TEST(CollisionGuard, AFreeMotionRunsAsWithoutTheGuard) {
   auto inner = makeRobot(s, "rice", 0.0, 57);
   PlannerContext context(s.model);
   context.setSituation(s.at_pour);
-  CollisionGuardedRobot guarded(*inner, context, 0.02);
+  CollisionGuardedRobot guarded(*inner, context);
   const Pose edge_in_tool = s.grasp.source_in_tool * tippingFrame(s.pour.source_edge);
   for (RobotInterface* robot : {static_cast<RobotInterface*>(plain.get()), static_cast<RobotInterface*>(&guarded)}) {
     robot->setPouringEdge(edge_in_tool);
@@ -90,7 +90,7 @@ TEST(CollisionGuard, RefusesADescentIntoTheTableWithoutMoving) {
   auto inner = makeRobot(s, "rice", 0.0, 58);
   PlannerContext context(s.model);
   context.setSituation(s.at_pour);
-  CollisionGuardedRobot guarded(*inner, context, 0.02);
+  CollisionGuardedRobot guarded(*inner, context);
   guarded.setPouringEdge(s.grasp.source_in_tool * tippingFrame(s.pour.source_edge));
   guarded.commandPouring({0.0, Vec3(0.0, 0.0, -0.5)});  // 1 cm per control step straight down
   MotionResult last;
@@ -102,7 +102,12 @@ TEST(CollisionGuard, RefusesADescentIntoTheTableWithoutMoving) {
   const Eigen::VectorXd q = inner->jointPositions();
   EXPECT_FALSE(guarded.wait(0.02).ok);  // refused again, and nothing moved
   EXPECT_EQ(inner->jointPositions(), q);
-  EXPECT_THROW(CollisionGuardedRobot(*inner, context, 0.0), InvalidArgument);
+  CollisionGuardOptions bad;
+  bad.control_step = 0.0;
+  EXPECT_THROW(CollisionGuardedRobot(*inner, context, bad), InvalidArgument);
+  bad = {};
+  bad.container_padding = -0.001;
+  EXPECT_THROW(CollisionGuardedRobot(*inner, context, bad), InvalidArgument);
 }
 
 }  // namespace

@@ -4,10 +4,12 @@
 // each wait() first predicts where the command takes the arm by the end of one control step (the
 // edge pose rotated about its own x axis by tilt_velocity dt through the edge point, then moved by
 // edge_velocity dt; IK from the current joints, as SimulatedRobot integrates it) and checks that
-// state in the planning world, the held source attached as the situation holds it. A step that
-// would collide there (or within the world's padding) is refused with reason "blocked" and nothing
-// moves (unless the current state already collides there, which a step cannot judge: then it goes
-// on); flow control then gives up that motion as it gives up one the arm cannot reach (the tilt
+// state in the planning world, the held source attached as the situation holds it, the source and
+// the receiver grown by container_padding (what perception may be off by). A step that would
+// bring a pair of bodies deeper into the paddings (the world's link padding and this one) than
+// tolerated_depth, than the pair is now, and than it was at the state where setPouringEdge found the
+// robot (planned and checked) is refused with reason "blocked" and nothing moves.
+// Flow control then gives up that motion as it gives up one the arm cannot reach (the tilt
 // becomes the limit, an edge motion is dropped). A step IK cannot predict is passed on to the robot,
 // which then refuses it itself. Everything else is forwarded.
 
@@ -15,34 +17,51 @@
 #include "decant/planners/planner_context.hpp"
 #include "decant/skills/forwarding_robot.hpp"
 
+#include <map>
 #include <optional>
+#include <string>
+#include <utility>
 
 namespace decant {
+
+/// Named settings of the collision guard (ours).
+struct CollisionGuardOptions {
+  double control_step = 0.02;       ///< The step predicted ahead [s] (REFERENCE §2's control step).
+  double container_padding = 0.005; ///< Source and receiver grow by this in the guard's checks [m] (perception may be off by 5 mm; issue 19 §2).
+  double tolerated_depth = 0.0025;  ///< A step may enter the padding (the links' and the containers') this deep, or as deep as the robot already is [m].
+};
 
 /// A robot whose pouring-control steps are checked in a planning world before they run.
 class CollisionGuardedRobot : public ForwardingRobot {
 public:
   /// Guards `inner` with `context`'s planning world, whose situation must be set to the robot's
-  /// (the source held); `control_step` is the step predicted ahead [s]. Both must outlive the guard.
-  /// Throws InvalidArgument("control_step") unless it is positive.
-  CollisionGuardedRobot(RobotInterface& inner, PlannerContext& context, double control_step);
+  /// (the source held). Both must outlive the guard. Throws InvalidArgument naming
+  /// "options.control_step" (unless positive), "options.container_padding" or
+  /// "options.tolerated_depth" (unless non-negative).
+  CollisionGuardedRobot(RobotInterface& inner, PlannerContext& context, CollisionGuardOptions options = {});
 
   /// Refuses with "blocked" (no time passes) when the first control step's end state of the
   /// current command collides in the planning world; else forwards.
   MotionResult wait(double seconds) override;
-  void setPouringEdge(const Pose& edge_in_tool) override;     ///< Forwarded, and remembered for the prediction.
+  void setPouringEdge(const Pose& edge_in_tool) override;     ///< Forwarded, remembered for the prediction; the state now is the start state.
   void commandPouring(const PouringCommand& command) override; ///< Forwarded, and remembered for the prediction.
 
   /// Steps refused so far.
   long refusals() const noexcept { return refusals_; }
 
 private:
+  /// The deepest contact of each colliding pair (names in order) in the planning world [m].
+  using Depths = std::map<std::pair<std::string, std::string>, double>;
+  /// The planning world's Depths at (q, opening).
+  Depths depths(const Eigen::VectorXd& q, double opening);
+
   PlannerContext& context_;
-  double control_step_;
+  CollisionGuardOptions options_;
   std::optional<Pose> edge_in_tool_;
   PouringCommand command_;
   IkSettings ik_settings_;
   long refusals_ = 0;
+  Depths start_depths_;  ///< The padded contacts where setPouringEdge found the robot.
   long predictions_ = 0;
 };
 

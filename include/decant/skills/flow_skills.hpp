@@ -196,7 +196,8 @@ public:
   /// skipped; shaking or tapping: the strokes stop for this skill run) is dropped and the tilt
   /// kept; a pure tilt increase makes theta the arm's limit (the tilt is held); a refused
   /// back-rotation (something below the turning source: the table, a flat receiver's rim) lifts
-  /// the edge instead for this step, head control's target raised by escape_rise, and is retried;
+  /// the edge instead for this step, and moves it back towards where begin() found it (the
+  /// location whose tipping was checked), head control's target raised by escape_rise, and is retried;
   /// max_back_refusals in a row, or lifting beyond max_escape_rise, fail flow control.
   bool noteRefusal(double theta);
   /// How far refused back-rotations raised head control's target height [m].
@@ -315,6 +316,7 @@ private:
   bool spreading_refused_ = false, vibration_refused_ = false;
   int back_refusals_ = 0;
   double head_raise_ = 0.0;
+  Vec3 edge_start_ = Vec3::Zero();   ///< The pouring edge's world position at begin() [m].
 
   ShakeKind shake_kind_ = ShakeKind::None;
   bool vibration_active_ = false, vibration_stopping_ = false;
