@@ -41,7 +41,8 @@
 // Success, from the simulator's truth: the mass in the receiver (landed or still falling into it)
 // within max(kToleranceMass, kToleranceShare x target) of the target, spill at most kSpillLimit x
 // target, no collision, the source never dropped and back upright within kPlaceTolerance of where
-// it stood. The robot's own belief (its sensor's poured amount) is reported beside the truth.
+// it stood (plus the re-grasp's largest move per re-grasp: the procedure puts a re-grasped source
+// back where the re-grasp put it). The robot's own belief (its sensor's poured amount) is reported beside the truth.
 // Accuracy is over the feasible scenes whose flow control ran. With --episodes E > 1 the same
 // scenes are replayed with the experience store (a real SQLite file) and its poison kept, and the
 // skill-selection state per (container, material) carried over; regressions (solved in episode
@@ -61,6 +62,7 @@
 #include "decant/model/inner_volume.hpp"
 #include "decant/model/model_library.hpp"
 #include "decant/planners/planner_context.hpp"
+#include "decant/planners/regrasp_parameters.hpp"
 #include "decant/sim/simulated_robot.hpp"
 #include "decant/sim/world_perturbation.hpp"
 #include "decant/skills/pouring_procedure.hpp"
@@ -90,7 +92,10 @@ constexpr long kQuickTrials = 20;
 constexpr double kToleranceMass = 0.005;  ///< Success: within this of the target [kg] (issue 19 §1: 5 g) ...
 constexpr double kToleranceShare = 0.10;  ///< ... or this share of the target, whichever is larger (issue 19 §1: 10 %).
 constexpr double kSpillLimit = 0.05;      ///< Success: true spill at most this share of the target (issue 19 §1: 5 %).
-constexpr double kPlaceTolerance = 0.03;  ///< Ours: the source back within this of where it stood, horizontally [m].
+constexpr double kPlaceTolerance = 0.03;  ///< Ours: the source back within this of where it stood, horizontally [m] ...
+/// ... plus, per re-grasp (which puts the source down elsewhere and the procedure then puts it back
+/// there), the re-grasp's largest move (RegraspParameters::max_shift in x and in y) [m].
+const double kRegraspPlaceShift = std::sqrt(2.0) * RegraspParameters{}.max_shift;
 constexpr double kUprightTolerance = 0.1; ///< Ours: and upright within this [rad] (the simulator's standing test).
 constexpr double kFillLow = 0.3;          ///< Told fill as a share of the source's inner capacity, lowest.
 constexpr double kFillHigh = 0.6;         ///< ... highest.
@@ -257,7 +262,8 @@ Outcome runTrial(const Scene& sc, const std::shared_ptr<KinematicModel>& model, 
   const Pose end = robot.sourcePose();
   const double moved = (end.translation() - start.translation()).head<2>().norm();
   const double tilt = std::acos(std::clamp(end.linear().col(2).z(), -1.0, 1.0));
-  const bool returned = !robot.holding() && !truth.slipped && moved <= kPlaceTolerance && tilt <= kUprightTolerance;
+  const double place_tolerance = kPlaceTolerance + result.regrasps * kRegraspPlaceShift;
+  const bool returned = !robot.holding() && !truth.slipped && moved <= place_tolerance && tilt <= kUprightTolerance;
   const double error = o.truth_poured - sc.target;
   const bool over = error > tolerance(sc.target), under = error < -tolerance(sc.target);
   const bool spilled = truth.spilled > kSpillLimit * sc.target;

@@ -28,7 +28,7 @@ namespace decant {
 struct CollisionGuardOptions {
   double control_step = 0.02;       ///< The step predicted ahead [s] (REFERENCE §2's control step).
   double container_padding = 0.005; ///< Source and receiver grow by this in the guard's checks [m] (perception may be off by 5 mm; issue 19 §2).
-  double tolerated_depth = 0.0025;  ///< A step may enter the padding (the links' and the containers') this deep, or as deep as the robot already is [m].
+  double tolerated_depth = 0.0;     ///< A step may bring a pair this deep into the paddings [m]; 0: flow control ends where the planners may start (valid at their link padding).
 };
 
 /// A robot whose pouring-control steps are checked in a planning world before they run.
