@@ -433,6 +433,13 @@ JointPathPlan JointPathPlanner::doSolve(const JointPathRequest& request, const T
                                                          std::chrono::duration<double>(parameters.time_limit))),
              termination.cancel);
   const planners_detail::AllowedContactsGuard allowed(context, request.allowed_contacts);
+  // A clearance around the containers where both ends allow one, else true sizes.
+  require(std::isfinite(request.container_clearance) && request.container_clearance >= 0.0,
+          "request.container_clearance", "must be finite and >= 0");
+  const planners_detail::ContainerPaddingGuard padding(context, request.container_clearance);
+  if (request.container_clearance > 0.0 &&
+      !(context.stateValid(start, opening) && context.stateValid(request.goal, opening)))
+    context.setContainerPadding(0.0);
   SegmentChecker checker(context, parameters, opening);
   if (request.max_source_tilt) {
     require(std::isfinite(*request.max_source_tilt) && *request.max_source_tilt >= 0.0, "request.max_source_tilt",

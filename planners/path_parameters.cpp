@@ -10,6 +10,7 @@ const ParameterTable<PathParameters>& pathParameterTable() {
       {
           namedParameter("samples", closedRange(2, 1000), &P::samples),
           namedParameter("margin_factor", closedRange(1, 3), &P::margin_factor),
+          namedParameter("fallback_container_clearance", closedRange(0, 0.05), &P::fallback_container_clearance),
           namedParameter("via_distance_unit", leftOpenRange(0, 10), &P::via_distance_unit),
           namedParameter("max_joint_step", leftOpenRange(0, kPi), &P::max_joint_step),
           namedParameter("midpoint_joint_step", leftOpenRange(0, kPi), &P::midpoint_joint_step),

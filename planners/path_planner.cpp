@@ -534,9 +534,9 @@ PathPlan PathPlanner::doSolve(const PathRequest& request, const Termination& ter
 
   // 4. The joint-space fallback (seed 001 §7.3), to the last Hermite configuration when one was
   // decoded (it is continuous with the start), else to the target's IK solution. It checks
-  // densely, so it plans at true container size: the margin factor belongs to the Hermite
-  // planner's 20 coarse samples (REFERENCE §1), and an inflated source may already touch the hand
-  // at a start that is valid at true size.
+  // densely, so it plans without the margin factor (which belongs to the Hermite planner's 20
+  // coarse samples, REFERENCE §1, and would move a scaled source against the hand), but with an
+  // additive clearance around the containers when start and goal are valid with it.
   const PlanReport hermite_report = plan.report;
   JointPathRequest joint_request;
   joint_request.situation = request.situation;
@@ -545,6 +545,9 @@ PathPlan PathPlanner::doSolve(const PathRequest& request, const Termination& ter
   joint_request.max_source_tilt = request.max_source_tilt;
   joint_request.parameters = request.ompl;  // allowed contacts are already applied by the guard
   joint_request.seed = RandomStream(request.stack.seed).child(kOmplStream).seed();
+  // A path that grazes the table with the held source at true size touches it in a world a few
+  // millimetres off the belief: the fallback keeps a clearance where its ends allow one.
+  joint_request.container_clearance = request.parameters.fallback_container_clearance;
   JointPathPlan joint = JointPathPlanner(context).solve(joint_request, termination);
   plan.method = PathMethod::Ompl;
   plan.parameters.resize(0);

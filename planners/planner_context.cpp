@@ -22,6 +22,7 @@ struct PlannerContext::Impl {
   SituationScene scene;
   IkSettings ik_options;
   double container_scale = 1.0;
+  double container_padding = 0.0;
 
   Impl(std::shared_ptr<const KinematicModel> m, double link_padding)
       : model(std::move(m)), ik(*model), data(*model), world(model, link_padding),
@@ -42,7 +43,10 @@ const std::shared_ptr<const KinematicModel>& PlannerContext::sharedModel() const
 void PlannerContext::setSituation(const Situation& situation, const std::string& name) {
   Impl& c = *impl_;
   // True sizes first, so that bodies kept from the last situation are compared and moved as built.
-  if (c.scene.hasSituation()) setContainerScale(1.0);
+  if (c.scene.hasSituation()) {
+    setContainerScale(1.0);
+    setContainerPadding(0.0);
+  }
   c.scene.update(situation, name);
 }
 
@@ -58,9 +62,19 @@ void PlannerContext::setContainerScale(double factor) {
   Impl& c = *impl_;
   situation();  // Throws before setSituation.
   if (factor == c.container_scale) return;
-  c.world.setObjectPadding(kSourceBody, 0.0, factor);
-  c.world.setObjectPadding(kReceiverBody, 0.0, factor);
+  c.world.setObjectPadding(kSourceBody, c.container_padding, factor);
+  c.world.setObjectPadding(kReceiverBody, c.container_padding, factor);
   c.container_scale = factor;
+}
+
+void PlannerContext::setContainerPadding(double padding) {
+  require(std::isfinite(padding) && padding >= 0.0, "padding", "must be finite and >= 0");
+  Impl& c = *impl_;
+  situation();  // Throws before setSituation.
+  if (padding == c.container_padding) return;
+  c.world.setObjectPadding(kSourceBody, padding, c.container_scale);
+  c.world.setObjectPadding(kReceiverBody, padding, c.container_scale);
+  c.container_padding = padding;
 }
 
 CollisionWorld& PlannerContext::world() { return impl_->world; }

@@ -3,7 +3,6 @@
 #include "decant/collision/collision_request.hpp"
 #include "decant/collision/collision_world.hpp"
 #include "decant/core/error.hpp"
-#include "decant/model/situation.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -19,22 +18,13 @@ constexpr double kDeeper = 1e-4;
 /// Grows the source and the receiver in the planning world while it lives.
 class ContainerPadding {
 public:
-  ContainerPadding(CollisionWorld& world, double padding) : world_(world), padded_(padding > 0.0) {
-    if (!padded_) return;
-    world_.setObjectPadding(kSourceBody, padding, 1.0);
-    world_.setObjectPadding(kReceiverBody, padding, 1.0);
-  }
-  ~ContainerPadding() {
-    if (!padded_) return;
-    world_.setObjectPadding(kSourceBody, 0.0, 1.0);
-    world_.setObjectPadding(kReceiverBody, 0.0, 1.0);
-  }
+  ContainerPadding(PlannerContext& context, double padding) : context_(context) { context_.setContainerPadding(padding); }
+  ~ContainerPadding() { context_.setContainerPadding(0.0); }
   ContainerPadding(const ContainerPadding&) = delete;
   ContainerPadding& operator=(const ContainerPadding&) = delete;
 
 private:
-  CollisionWorld& world_;
-  bool padded_;
+  PlannerContext& context_;
 };
 
 }  // namespace
@@ -66,7 +56,7 @@ void CollisionGuardedRobot::setPouringEdge(const Pose& edge_in_tool) {
   edge_in_tool_ = edge_in_tool;
   command_ = PouringCommand{};
   // The state velocity control starts from was planned and checked: as deep is never refused.
-  const ContainerPadding padding(context_.world(), options_.container_padding);
+  const ContainerPadding padding(context_, options_.container_padding);
   start_depths_ = depths(jointPositions(), gripperOpening());
 }
 
@@ -92,7 +82,7 @@ MotionResult CollisionGuardedRobot::wait(double seconds) {
   const double opening = gripperOpening();
   bool blocked = false;
   {
-    const ContainerPadding padding(context_.world(), options_.container_padding);
+    const ContainerPadding padding(context_, options_.container_padding);
     if (!context_.stateValid(ik.q, opening)) {
       // Each pair into the paddings no deeper than tolerated_depth, than it is now, or than at the
       // state velocity control started from.

@@ -182,6 +182,27 @@ TEST_P(OmplPlannerTest, FindsACollisionFreePathAroundAnObstacle) {
   EXPECT_GT(result.report.seconds, 0.0);
 }
 
+TEST_P(OmplPlannerTest, AContainerClearanceIsKeptWhereTheEndsAllowIt) {
+  addPillar(*context_, midTool());
+  JointPathRequest r = request(1);
+  r.container_clearance = 0.01;
+  const JointPathPlan result = JointPathPlanner(*context_).solve(r);
+  ASSERT_EQ(result.status, PlanStatus::Success) << result.report.message;
+  context_->setContainerPadding(0.01);
+  const TrajectoryCheck padded = context_->checkTrajectory(result.trajectory, 0.0);
+  context_->setContainerPadding(0.0);
+  EXPECT_TRUE(padded.valid) << padded.body_a << " - " << padded.body_b;
+  // A clearance no end state can keep (half a metre around the containers) falls back to true
+  // sizes instead of reporting the start in collision.
+  r.container_clearance = 0.5;
+  context_->setContainerPadding(0.5);
+  ASSERT_FALSE(context_->stateValid(start_, 0.0) && context_->stateValid(goal_, 0.0));
+  context_->setContainerPadding(0.0);
+  EXPECT_EQ(JointPathPlanner(*context_).solve(r).status, PlanStatus::Success);
+  r.container_clearance = -0.01;
+  EXPECT_THROW(JointPathPlanner(*context_).solve(r), InvalidArgument);
+}
+
 TEST_P(OmplPlannerTest, SameSeedGivesTheSameTrajectory) {
   addPillar(*context_, midTool());
   const JointPathPlan first = JointPathPlanner(*context_).solve(request(7));

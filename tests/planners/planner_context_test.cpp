@@ -430,6 +430,40 @@ TEST(PlannerContext, ContainerScaleGrowsTheContainersInThePlanningWorldOnly) {
   }
 }
 
+TEST(PlannerContext, ContainerPaddingGrowsTheContainersInThePlanningWorldOnly) {
+  SceneSetup setup("iiwa14_default");
+  auto probe_context = setup.context();
+  Situation& s = setup.situation;
+  Pose pose = Pose::Identity();
+  pose.translation() = besideTheGripper(setup, *probe_context, 0.15) - Vec3(0.0, 0.0, 0.05);
+  s.source_pose = placeAtClearance(probe_context->world(), "source", pose, 0.002).pose;  // 2 mm clear
+  auto context = setup.context();
+  const Eigen::VectorXd& q = s.joints;
+  const double o = s.gripper_opening;
+  ASSERT_TRUE(context->stateValid(q, o));
+  context->setContainerPadding(0.001);
+  EXPECT_TRUE(context->stateValid(q, o)) << "1 mm of the 2 mm clearance";
+  context->setContainerPadding(0.003);
+  EXPECT_FALSE(context->stateValid(q, o)) << "3 mm grows past it";
+  EXPECT_TRUE(context->validateState(q, o).valid) << "the validation world must keep true sizes";
+  context->setContainerScale(1.0001);  // the scale keeps the padding
+  EXPECT_FALSE(context->stateValid(q, o));
+  context->setContainerScale(1.0);
+  context->setContainerPadding(0.0);
+  EXPECT_TRUE(context->stateValid(q, o));
+  context->setContainerPadding(0.003);
+  context->setSituation(s);  // resets the padding
+  EXPECT_TRUE(context->stateValid(q, o));
+  for (double padding : {-0.001, std::numeric_limits<double>::quiet_NaN()}) {
+    try {
+      context->setContainerPadding(padding);
+      ADD_FAILURE() << "expected InvalidArgument for padding " << padding;
+    } catch (const InvalidArgument& e) {
+      EXPECT_EQ(e.argument(), "padding") << e.what();
+    }
+  }
+}
+
 TEST_P(PlannerContextScenes, DefaultLinkPaddingKeepsThePlanningWorldMoreCareful) {
   SceneSetup setup(GetParam());
   // Measure true clearance in an unpadded planning world.

@@ -29,6 +29,7 @@ struct JointPathRequest {
   double gripper_opening = 0.0;        ///< Opening held along the path [m].
   std::vector<std::pair<std::string, std::string>> allowed_contacts; ///< Extra pairs allowed during this query.
   std::optional<double> max_source_tilt; ///< When set: states tilting the held source more than this are invalid [rad].
+  double container_clearance = 0.0;    ///< Source and receiver grow by this while planning when start and goal stay valid with it, else true sizes [m].
   OmplParameters parameters;           ///< The planner's constants (time_limit binds only without a deadline).
   std::uint64_t seed = 0;              ///< Seed of every random draw.
 };

@@ -16,6 +16,7 @@ inline constexpr double kPathNearVerticalCosine = 0.99;
 struct PathParameters {
   int samples = 20;                 ///< Sample intervals along the spline (REFERENCE §1: 20 sample points).
   double margin_factor = 1.1;       ///< Container collision scale while planning (REFERENCE §1: 1.1).
+  double fallback_container_clearance = 0.005; ///< Ours: the joint-space fallback keeps source and receiver this far from everything when its start and goal allow it [m] (perception error, issue 19 §2).
   double via_distance_unit = 1.0 / 3.0; ///< Ours: a via distance of 1 is this fraction of the straight distance.
   double max_joint_step = 0.35;     ///< Ours: largest change of any joint between consecutive samples [rad].
   double midpoint_joint_step = 0.03; ///< Ours: also check the midpoint of consecutive samples a joint moves more than this apart [rad].

@@ -74,6 +74,11 @@ public:
   /// "bounding-box margin factor" of REFERENCE §1; 1 = true size). The validation world keeps true sizes.
   void setContainerScale(double factor);
 
+  /// Grows the source and receiver collision shapes in the planning world only by `padding` [m]
+  /// on every surface (after the scale): a clearance for what perception may be off by. 0 again
+  /// after setSituation. Throws InvalidArgument("padding") unless finite and >= 0.
+  void setContainerPadding(double padding);
+
   /// The planning world (FCL).
   CollisionWorld& world();
   /// The validation world (Bullet). Tests may add objects here that the planning world lacks.
