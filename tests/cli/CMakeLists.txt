@@ -45,8 +45,9 @@ if(DECANT_BUILD_BENCHMARKS)
     --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success.json --markdown ${CMAKE_CURRENT_BINARY_DIR}/bench_success.md)
   set_tests_properties(cli.bench_success_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"second_episode_recovery\"" TIMEOUT 600
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
-  # The honest success benchmark holds on any seed (issue 19 §5): three seeds of 30 trials within
-  # each other's Wilson intervals, no infeasible scene reported a success.
+  # The honest success benchmark holds on any seed (issue 19 §5): three seeds of 30 trials whose
+  # Wilson intervals overlap (success_seeds.py says why not the stricter rate-in-interval check),
+  # no infeasible scene reported a success.
   add_test(NAME cli.bench_success_seeds COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/success_seeds.py
     $<TARGET_FILE:decant> ${CMAKE_CURRENT_BINARY_DIR}/success_seeds 1 2 3)
   set_tests_properties(cli.bench_success_seeds PROPERTIES PASS_REGULAR_EXPRESSION "success_seeds: ok" TIMEOUT 600

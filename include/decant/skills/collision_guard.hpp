@@ -27,7 +27,7 @@ namespace decant {
 /// Named settings of the collision guard (ours).
 struct CollisionGuardOptions {
   double control_step = 0.02;       ///< The step predicted ahead [s] (REFERENCE §2's control step).
-  double container_padding = 0.005; ///< Source and receiver grow by this in the guard's checks [m] (perception may be off by 5 mm; issue 19 §2).
+  double container_padding = 0.0;   ///< Source and receiver grow by this in the guard's checks [m] (a clearance for perception error; 0: the pour brings the lip close to the receiver by design, and a padded receiver blocks the tipping).
   double tolerated_depth = 0.0;     ///< A step may bring a pair this deep into the paddings [m]; 0: flow control ends where the planners may start (valid at their link padding).
 };
 
