@@ -393,7 +393,8 @@ double FlowSkillContext::leadTime() const {
 bool FlowSkillContext::targetReached() {
   const double amount = monitor_.poured();
   const double lead = leadTime();
-  const double flow = std::max(0.0, monitor_.observedFlow());
+  // A burst rises faster than the short window's mean follows: the latest reading when higher.
+  const double flow = std::max({0.0, monitor_.observedFlow(), robot_.flowRate()});
   // A lagging sensor has not shown flow x lag of what already landed (a first-order lag in steady flow).
   const double unseen = flow * parameters_.sensor_lag;
   const double arriving = (setup_.onset ? lead_scale_ * flow * lead : 0.0) + unseen;

@@ -256,7 +256,9 @@ public:
   // ---- Common stop condition (seed 001 Fig. 7) ----------------------------------------------------
   /// True once the receiver holds a_trg: the amount poured since begin() (the reading less the
   /// reading then, so a scale's bias cancels) plus flow * sensor_lag (landed, not yet read) and,
-  /// with the onset controller, the flow still to arrive, leadScale() * flow * leadTime().
+  /// with the onset controller, the flow still to arrive, leadScale() * flow * leadTime(); flow is
+  /// the larger of the short window's mean and the latest reading (a burst rises faster than the
+  /// window follows).
   bool targetReached();
   /// True once t_max passed since begin().
   bool timeUp() const;
