@@ -45,8 +45,9 @@
 // back where the re-grasp put it). The robot's own belief (its sensor's poured amount) is reported beside the truth.
 // Accuracy is over the feasible scenes whose flow control ran. With --episodes E > 1 the same
 // scenes are replayed with the experience store (a real SQLite file) and its poison kept, and the
-// skill-selection state per (container, material) carried over; regressions (solved in episode
-// e - 1, failed in e) are counted beside repairs.
+// skill-selection state per (container, material) carried over; each trial's simulator and planner
+// draws are the same in every episode, so an episode differs from the last only by what the robot
+// learnt; regressions (solved in episode e - 1, failed in e) are counted beside repairs.
 
 #include "bench_common.hpp"
 #include "benches.hpp"
@@ -103,7 +104,7 @@ constexpr double kTargetLow = 0.1;        ///< Target as a share of the receiver
 constexpr double kTargetHigh = 0.3;       ///< ... highest.
 constexpr double kTargetOfFill = 0.5;     ///< The target is at most this share of the told fill.
 constexpr double kMaxFlowDuration = 120.0;///< t_max of flow control [s]: two minutes, time for a trickle through a small opening.
-constexpr std::uint64_t kTrialStreams = 0x747269616cULL; ///< Child ids of the episodes' trial streams.
+constexpr std::uint64_t kTrialStreams = 0x747269616cULL; ///< Child id of the trials' streams.
 constexpr double kMinReceiverDepth = 0.03;///< Receivers at least this deep are poured into [m]; shallower ones spread onto.
 
 /// One scene of the run: what the robot is told and the simulator's truth.
@@ -375,8 +376,9 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
       for (std::size_t i : run) {
         const Scene& sc = scenes[i];
         if (verbose) std::cerr << "episode " << e + 1 << " trial " << i << " ...\r" << std::flush;
-        // Every (episode, trial) its own child stream of the seed: no two share a seed.
-        const std::uint64_t trial_seed = RandomStream(seed).child(kTrialStreams + static_cast<std::uint64_t>(e)).child(i).seed();
+        // Every trial its own child stream of the seed, the same in every episode: a later episode
+        // replays the same world, noise and planner draws, and differs only by what was learnt.
+        const std::uint64_t trial_seed = RandomStream(seed).child(kTrialStreams).child(i).seed();
         const std::string key = sc.told.source.name + "/" + sc.material.name;
         if (!selectors.count(key)) selectors.emplace(key, SkillSelector::flowControl());
         PouringResult result;
