@@ -297,12 +297,13 @@ double p90Abs(const std::vector<double>& values) {
   return nearestRankQuantile(a, 0.9);
 }
 
-Json tallies(const std::map<std::string, Tally>& by) {
+/// {name: {"scenes": n, successes_key: k}} of the tallies.
+Json tallies(const std::map<std::string, Tally>& by, const char* successes_key = "successes") {
   Json json;
   for (const auto& [name, t] : by) {
     Json row;
     row.set("scenes", t.scenes);
-    row.set("successes", t.successes);
+    row.set(successes_key, t.successes);
     json.set(name, row);
   }
   return json;
@@ -440,15 +441,15 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   long overshoots = 0, undershoots = 0;
   double spilled_total = 0.0;
   std::map<std::string, Tally> by_source, by_material, by_receiver;
-  std::map<std::string, std::pair<long, long>> infeasible_by_class;  // scenes, reported successes
-  for (const std::string& c : infeasibleClasses()) infeasible_by_class[c] = {0, 0};
+  std::map<std::string, Tally> infeasible_by_class;  // successes: reported successes
+  for (const std::string& c : infeasibleClasses()) infeasible_by_class[c] = Tally{};
   for (std::size_t i : run) {
     const Scene& sc = scenes[i];
     const Outcome& o = outcomes[0][i];
     if (!sc.feasible) {
-      auto& [count, reported] = infeasible_by_class[sc.infeasible_class];
-      ++count;
-      reported += o.success;
+      Tally& t = infeasible_by_class[sc.infeasible_class];
+      ++t.scenes;
+      t.successes += o.success;
       continue;
     }
     for (auto* by : {&by_source, &by_material, &by_receiver}) {
@@ -467,7 +468,7 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
     spilled_total += o.spilled;
   }
   long infeasible_reported_success = 0;
-  for (const auto& [name, counts] : infeasible_by_class) infeasible_reported_success += counts.second;
+  for (const auto& [name, t] : infeasible_by_class) infeasible_reported_success += t.successes;
 
   Json json;
   json.set("robot", robot_name);
@@ -521,14 +522,7 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   Json classes;
   for (const auto& [name, count] : failures_by_class) classes.set(name, count);
   json.set("failures_by_class", classes);
-  Json infeasible_json;
-  for (const auto& [name, counts] : infeasible_by_class) {
-    Json row;
-    row.set("scenes", counts.first);
-    row.set("reported_success", counts.second);
-    infeasible_json.set(name, row);
-  }
-  json.set("infeasible_by_class", infeasible_json);
+  json.set("infeasible_by_class", tallies(infeasible_by_class, "reported_success"));
   json.set("by_source", tallies(by_source));
   json.set("by_material", tallies(by_material));
   json.set("by_receiver", tallies(by_receiver));
@@ -565,8 +559,8 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
       std::to_string(overshoots) + " overshoots, " + std::to_string(undershoots) + " undershoots; belief - truth " +
       fixed(1e3 * meanAbs(gaps), 1) + " g mean abs";
   std::string infeasible_text;
-  for (const auto& [name, counts] : infeasible_by_class)
-    infeasible_text += " " + name + " " + std::to_string(counts.second) + "/" + std::to_string(counts.first) + ";";
+  for (const auto& [name, t] : infeasible_by_class)
+    infeasible_text += " " + name + " " + std::to_string(t.successes) + "/" + std::to_string(t.scenes) + ";";
   std::string failures_text;
   for (const auto& [name, count] : failures_by_class)
     if (count > 0 && name != "infeasible_scene") failures_text += " " + name + " " + std::to_string(count) + ";";

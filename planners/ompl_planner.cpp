@@ -436,7 +436,7 @@ JointPathPlan JointPathPlanner::doSolve(const JointPathRequest& request, const T
   // A clearance around the containers where both ends allow one, else true sizes.
   require(std::isfinite(request.container_clearance) && request.container_clearance >= 0.0,
           "request.container_clearance", "must be finite and >= 0");
-  const planners_detail::ContainerPaddingGuard padding(context, request.container_clearance);
+  const ContainerPaddingScope padding(context, request.container_clearance);
   if (request.container_clearance > 0.0 &&
       !(context.stateValid(start, opening) && context.stateValid(request.goal, opening)))
     context.setContainerPadding(0.0);

@@ -61,20 +61,6 @@ private:
   PlannerContext& context_;
 };
 
-/// Grows the containers in the planning world by a clearance (PlannerContext::setContainerPadding)
-/// while it lives; none again afterwards.
-class ContainerPaddingGuard {
-public:
-  /// Sets the padding.
-  ContainerPaddingGuard(PlannerContext& context, double padding) : context_(context) { context_.setContainerPadding(padding); }
-  ~ContainerPaddingGuard() { context_.setContainerPadding(0.0); }
-  ContainerPaddingGuard(const ContainerPaddingGuard&) = delete;
-  ContainerPaddingGuard& operator=(const ContainerPaddingGuard&) = delete;
-
-private:
-  PlannerContext& context_;
-};
-
 /// Largest joint step between the states segmentValid checks inside an evaluation [rad] (ours:
 /// coarse enough to stay cheap, fine enough that the dense re-check rarely disagrees).
 inline constexpr double kEvaluationJointStep = 0.02;

@@ -15,18 +15,6 @@ constexpr std::uint64_t kGuardSeed = 0x6775617264ULL;
 /// Contacts count as no deeper within this [m].
 constexpr double kDeeper = 1e-4;
 
-/// Grows the source and the receiver in the planning world while it lives.
-class ContainerPadding {
-public:
-  ContainerPadding(PlannerContext& context, double padding) : context_(context) { context_.setContainerPadding(padding); }
-  ~ContainerPadding() { context_.setContainerPadding(0.0); }
-  ContainerPadding(const ContainerPadding&) = delete;
-  ContainerPadding& operator=(const ContainerPadding&) = delete;
-
-private:
-  PlannerContext& context_;
-};
-
 }  // namespace
 
 CollisionGuardedRobot::CollisionGuardedRobot(RobotInterface& inner, PlannerContext& context, CollisionGuardOptions options)
@@ -56,7 +44,7 @@ void CollisionGuardedRobot::setPouringEdge(const Pose& edge_in_tool) {
   edge_in_tool_ = edge_in_tool;
   command_ = PouringCommand{};
   // The state velocity control starts from was planned and checked: as deep is never refused.
-  const ContainerPadding padding(context_, options_.container_padding);
+  const ContainerPaddingScope padding(context_, options_.container_padding);
   start_depths_ = depths(jointPositions(), gripperOpening());
 }
 
@@ -82,7 +70,7 @@ MotionResult CollisionGuardedRobot::wait(double seconds) {
   const double opening = gripperOpening();
   bool blocked = false;
   {
-    const ContainerPadding padding(context_, options_.container_padding);
+    const ContainerPaddingScope padding(context_, options_.container_padding);
     if (!context_.stateValid(ik.q, opening)) {
       // Each pair into the paddings no deeper than tolerated_depth, than it is now, or than at the
       // state velocity control started from.

@@ -124,4 +124,18 @@ private:
   std::unique_ptr<Impl> impl_;
 };
 
+/// Grows the containers of a context's planning world by a clearance while it lives
+/// (PlannerContext::setContainerPadding), and none again afterwards; the context must outlive it.
+class ContainerPaddingScope {
+public:
+  /// Sets the padding [m].
+  ContainerPaddingScope(PlannerContext& context, double padding) : context_(context) { context_.setContainerPadding(padding); }
+  ~ContainerPaddingScope() { context_.setContainerPadding(0.0); }
+  ContainerPaddingScope(const ContainerPaddingScope&) = delete;
+  ContainerPaddingScope& operator=(const ContainerPaddingScope&) = delete;
+
+private:
+  PlannerContext& context_;
+};
+
 }  // namespace decant
