@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <string>
 
 namespace decant {
 
@@ -68,6 +70,15 @@ MouthLocation mouthLocation(const std::vector<Vec3>& mouth, double angle) {
   location.frame.col(1) = y;
   location.frame.col(2) = z;
   return location;
+}
+
+bool failedOnOrientationOnly(const PourPlan& plan) {
+  if (plan.ok()) return false;
+  const std::map<std::string, long>& reasons = plan.report.statistics.invalid_reasons;
+  if (reasons.empty()) return false;
+  for (const auto& [reason, count] : reasons)
+    if (count > 0 && reason != kForward && reason != kGripper) return false;
+  return plan.report.statistics.valid_evaluations == 0;
 }
 
 ProblemDescription describeProblem(const KinematicModel& model, const PourRequest& request) {

@@ -461,7 +461,8 @@ struct PouringProcedure::Impl {
     PourParameters best_parameters = k;
     double best_tilt = -1.0;
     bool done = false;
-    for (double raise = k.raise; raise <= parameters.max_raise + 1e-9 && !done; raise += parameters.raise_step)
+    for (double raise = k.raise; raise <= parameters.max_raise + 1e-9 && !done; raise += parameters.raise_step) {
+     bool orientation_only = true;  // every attempt at this height failed on the orientation checks
      for (int attempt = 0; attempt < parameters.pour_attempts_per_raise && !done; ++attempt) {
       k.raise = raise;
       PourRequest r;
@@ -473,9 +474,14 @@ struct PouringProcedure::Impl {
       recordPlanning(m, plan.report);
       if (!plan.ok()) {
         if (best_tilt < 0.0) best = plan;
-        done = attempt == 0;  // no location at this height: higher ones are no easier to reach
+        // No location at this height. When the arm reached none of them, higher ones are no easier
+        // to reach; when the source or hand hit the receiver, the table or an obstacle (a tall
+        // bottle tipped over a flat plate reaches below the table), higher ones may be free.
+        done = attempt == 0 && plan.status == PlanStatus::NoIkSolution;
+        orientation_only = orientation_only && failedOnOrientationOnly(plan);
         continue;
       }
+      orientation_only = false;
       // Checked up to turned over, so that flow control may tilt past the need when it must.
       const double needed = neededTilt(plan);
       const double reached =
@@ -483,6 +489,10 @@ struct PouringProcedure::Impl {
       if (best_tilt < 0.0 || std::min(reached, needed) > std::min(best_tilt, needed) + 1e-9)
         best = plan, best_tilt = reached, best_parameters = k;
       if (reached + parameters.tilt_check_step > needed) done = true;
+     }
+     // No attempt found a tipping axis the wrist can roll about with this grasp: no height changes
+     // that (a re-grasp may).
+     if (orientation_only) done = true;
     }
     pour = best;
     pour_request.situation = pour_situation;

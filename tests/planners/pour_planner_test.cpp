@@ -137,8 +137,30 @@ TEST(PourPlanner, EnclosedReceiverEndsWithinBudgetWithoutAPlan) {
   request.stack.seed = 3;
   const PourPlan plan = planInContext<PourPlanner>(context, request);
   EXPECT_EQ(plan.status, PlanStatus::Infeasible) << plan.report.message;
+  EXPECT_FALSE(failedOnOrientationOnly(plan)) << "the walls stop it, which a height may change";
   const StackParameters k = request.parameters.stack;
   EXPECT_LE(plan.report.statistics.evaluations, k.init_guess_tries + k.init_guess_more_tries + k.max_evaluations);
+}
+
+TEST(PourPlanner, AWindowWithNoTippingAxisTheWristRollsAboutFailsOnOrientationOnly) {
+  // The source window around the mouth edge in front of the fingers: its tangent, the tipping axis,
+  // lies across the approach axis, so no sample passes the gripper check at any height.
+  const SceneSetup setup("iiwa14_default");
+  const Situation held = heldSituation(setup);
+  const Vec3 approach = held.source_in_tool->inverse(Eigen::Isometry).linear() * setup.model->robot().gripper->approach_axis;
+  const double ahead = std::atan2(approach.y(), approach.x());
+  PlannerContext context(setup.model);
+  context.setSituation(held);
+  PourRequest request;
+  request.stack.seed = 4;
+  request.parameters.source_window = Eigen::Vector2d(ahead - 0.1, ahead + 0.1);
+  const PourPlan plan = planInContext<PourPlanner>(context, request);
+  EXPECT_EQ(plan.status, PlanStatus::Infeasible) << plan.report.message;
+  EXPECT_TRUE(failedOnOrientationOnly(plan)) << plan.report.message;
+  request.parameters.source_window = PourParameters{}.source_window;
+  const PourPlan found = planInContext<PourPlanner>(context, request);
+  ASSERT_TRUE(found.ok()) << found.report.message;
+  EXPECT_FALSE(failedOnOrientationOnly(found));
 }
 
 TEST(PourPlanner, ValidationWorldObstacleTheModelLacksFailsThePlan) {

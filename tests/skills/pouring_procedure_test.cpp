@@ -220,6 +220,29 @@ TEST(PouringProcedure, AnOffCentreMouthOnTheWrongSideIsReGraspedAndPoured) {
   EXPECT_TRUE(regrasped) << "no yaw of the soda can needed a re-grasp";
 }
 
+TEST(PouringProcedure, ATallSourceOverAFlatReceiverRisesInsteadOfReGrasping) {
+  // A 25 cm bottle tipped to its initial pouring angle with its lip 3 cm above a slice of bread
+  // reaches below the table: no location at the lowest height is free. Higher locations are, so the
+  // procedure rises to them; a re-grasp (a turn about the vertical) could not help.
+  Pour pour;
+  pour.material = pour.setup.library.material("rice");
+  pour.fill = 0.2;
+  pour.target = 0.02;
+  Situation s = pour.setup.situation;
+  s.source = pour.setup.library.container("bottle_tall");
+  s.receiver = pour.setup.library.container("receiver_bread");
+  SimulatedRobot robot(pour.setup.model, s, pour.material, pour.fill, pour.options(5));
+  PlannerContext context(pour.setup.model);
+  PouringRequest request = pour.request(nullptr, 5);
+  request.spreading = true;
+  PouringProcedure procedure(robot, context, s, request);
+  const PouringResult result = procedure.run();
+  EXPECT_NE(result.failure, PouringFailure::Planning) << result.failed_state << ": " << result.reason;
+  EXPECT_EQ(result.regrasps, 0);
+  const std::vector<std::string> sequence = result.trace.stateSequence();
+  EXPECT_NE(find(sequence, "prepour"), std::string::npos);
+}
+
 TEST(PouringProcedure, AForceGripHoldsTheSourceWithThatForceThroughThePour) {
   // A force-controlled hand: the grasp closes through gripWithForce, not to the planned opening.
   Pour pour;

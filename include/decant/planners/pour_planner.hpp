@@ -66,6 +66,11 @@ struct MouthLocation {
 /// leaves the polygon, with its frame.
 MouthLocation mouthLocation(const std::vector<Vec3>& mouth, double angle);
 
+/// True when `plan` failed and none of its samples got past the orientation checks (the tipping
+/// axis vs the gripper and vs the robot's forward axis), which no pouring height changes: raising
+/// the location cannot help, turning the source in the hand may.
+bool failedOnOrientationOnly(const PourPlan& plan);
+
 /// The problem a pouring-location request poses, without a collision world: the box [source
 /// window, receiver window, ratio range], x0 at the windows' midpoints and ratio 0.3, scaling
 /// [range_b / 2 pi, range_c / 2 pi, 0.01] (REFERENCE §1), the grasp's features with the held

@@ -68,9 +68,13 @@ struct PouringParameters {
   /// may need the tilt where fill minus target would flow out (the onset controller's prediction,
   /// a granular material's angle of repose included) plus tilt_margin, or turned over when the
   /// material may jam (opening below jam_ratio grains; neededPourTilt); when the arm or the scene
-  /// stops the tipping before that, the pouring location is planned again raise_step higher, up to
-  /// max_raise, and the plan that serves the need best is kept (bottles are poured turned over,
-  /// seed 001 §8.1.2). Flow control never tilts beyond the checked tilt.
+  /// stops the tipping before that, or when no location at a height is free of collisions (a tall
+  /// source tipped over a flat receiver reaches below the table), the pouring location is planned
+  /// again raise_step higher, up to max_raise, and the plan that serves the need best is kept
+  /// (bottles are poured turned over, seed 001 §8.1.2); a height the arm cannot reach at all ends
+  /// the rising, and so does one where no attempt found a tipping axis the wrist can roll about
+  /// (failedOnOrientationOnly: no height changes that, a re-grasp may). Flow control never tilts
+  /// beyond the checked tilt.
   double tilt_check_step = 0.02;    ///< [rad] (near the arm's steps under flow control, so both IK paths agree).
   double tilt_margin = 0.3;         ///< [rad].
   double jam_ratio = 5.0;           ///< Opening / grain below which a material may jam (REFERENCE §5).
