@@ -23,6 +23,8 @@ const ParameterTable<GraspParameters>& graspParameterTable() {
           namedParameter("max_approach_joint_step", leftOpenRange(0, kPi), &G::max_approach_joint_step),
           namedParameter("min_base_clearance", closedRange(0, 0.5), &G::min_base_clearance),
           namedParameter("approach_speed", leftOpenRange(0, 2), &G::approach_speed),
+          namedParameter("arm_candidates", closedRange(0, 64), &G::arm_candidates),
+          namedParameter("approach_steps", closedRange(1, 64), &G::approach_steps),
       },
       &G::stack);
   return table;

@@ -1,6 +1,7 @@
 #include "decant/planners/grasp_planner.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/random.hpp"
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 #include "decant/kinematics/situation_kinematics.hpp"
@@ -25,6 +26,9 @@ constexpr const char* kCollisionPregrasp = "collision pregrasp";
 constexpr const char* kCollisionGrasp = "collision grasp";
 constexpr const char* kApproachJump = "approach joint jump";
 constexpr const char* kCollisionApproach = "collision approach";
+/// Ours: the stream of GraspParameters::arm_candidates' fixed IK seeds (fixed, so that one
+/// parameter vector always evaluates the same).
+constexpr std::uint64_t kArmSeedStream = 0x6a72a5;
 
 /// Corners of the links' collision boxes in the grasp frame, gripper fully open.
 std::vector<Vec3> linkCorners(const KinematicModel& model, const Eigen::Matrix3d& grasp_to_tool,
@@ -104,6 +108,8 @@ GraspProblem::GraspProblem(PlannerContext& context, const GraspRequest& request)
 
   finger_corners_ = linkCorners(model, grasp_to_tool_, gripper.finger_links);
   hand_corners_ = linkCorners(model, grasp_to_tool_, context.handLinks());
+  RandomStream seeds(kArmSeedStream);
+  for (int k = 0; k < parameters.arm_candidates; ++k) arm_seeds_.push_back(model.randomConfiguration(seeds));
 }
 
 GraspGeometry GraspProblem::geometry(const Eigen::VectorXd& p) const {
@@ -159,30 +165,66 @@ Evaluation GraspProblem::evaluateInto(const Eigen::VectorXd& p, GraspPlan* plan)
   if (wrist_direction_.squaredNorm() > 0.0)
     score -= k.wrist_penalty * std::abs(signedAngle(wrist_direction_, x, Vec3::UnitZ())) / kPi;
 
-  // (5) Pre-grasp and grasp IK-solvable and collision-free.
+  // (5) Pre-grasp and grasp IK-solvable and collision-free: from the current joints first; when
+  // the pose is reachable but that arm shape fails, from the fixed seeds (ours).
   const Situation& s = context_.situation();
-  const IkResult pre = context_.solveIk(g.pregrasp_pose, s.joints, 1);
-  if (!pre.ok()) return Evaluation::invalid(kIkPregrasp);
-  if (!context_.stateValid(pre.q, approach_opening_)) return Evaluation::invalid(kCollisionPregrasp);
-  const IkResult at = context_.solveIk(g.grasp_pose, pre.q, 2);
-  if (!at.ok()) return Evaluation::invalid(kIkGrasp);
-  if ((at.q - pre.q).cwiseAbs().maxCoeff() > k.max_approach_joint_step) return Evaluation::invalid(kApproachJump);
-  const ContactFilter in_hand{"source", context_.handLinks()};
-  if (!context_.stateValid(at.q, approach_opening_, in_hand)) return Evaluation::invalid(kCollisionGrasp);
-  if (!segmentValid(context_, pre.q, at.q, approach_opening_, in_hand)) return Evaluation::invalid(kCollisionApproach);
+  std::vector<Eigen::VectorXd> path;
+  const char* failure = armAt(g, s.joints, 1, path);
+  if (failure != nullptr && failure != kIkPregrasp)
+    for (std::size_t c = 0; c < arm_seeds_.size() && failure != nullptr; ++c)
+      if (armAt(g, arm_seeds_[c], 3 + c, path) == nullptr) failure = nullptr;
+  if (failure != nullptr) return Evaluation::invalid(failure);
 
   if (plan != nullptr) {
     plan->parameters = p;
     plan->score = score;
     plan->grasp_pose = g.grasp_pose;
     plan->pregrasp_pose = g.pregrasp_pose;
-    plan->grasp_joints = at.q;
-    plan->pregrasp_joints = pre.q;
+    plan->grasp_joints = path.back();
+    plan->pregrasp_joints = path.front();
+    plan->approach_joints = path;
     plan->approach_opening = approach_opening_;
     plan->close_opening = context_.model().clampOpening(k.close_factor * width_);
     plan->source_in_tool = g.grasp_pose.inverse(Eigen::Isometry) * s.source_pose;
   }
   return Evaluation::of(score);
+}
+
+const char* GraspProblem::armAt(const GraspGeometry& g, const Eigen::VectorXd& seed, std::uint64_t random_seed,
+                                std::vector<Eigen::VectorXd>& path) const {
+  const GraspParameters& k = parameters_;
+  path.clear();
+  const IkResult pre = context_.solveIk(g.pregrasp_pose, seed, random_seed);
+  if (!pre.ok()) return kIkPregrasp;
+  if (!context_.stateValid(pre.q, approach_opening_)) return kCollisionPregrasp;
+  const auto jumps = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& from) {
+    return (q - from).cwiseAbs().maxCoeff() > k.max_approach_joint_step;
+  };
+  path.push_back(pre.q);
+  const IkResult at = context_.solveIk(g.grasp_pose, pre.q, 2);
+  if (at.ok() && !jumps(at.q, pre.q)) {
+    path.push_back(at.q);
+  } else {
+    // Follow the straight approach in steps, each seeded from the last (ours): near the arm's reach
+    // the solver's restarts land on another branch, and the arm may need more than one step's joint
+    // change to go the whole way.
+    for (int i = 1; i <= k.approach_steps; ++i) {
+      Pose waypoint = g.grasp_pose;
+      const double t = static_cast<double>(i) / static_cast<double>(k.approach_steps);
+      waypoint.translation() = (1.0 - t) * g.pregrasp_pose.translation() + t * g.grasp_pose.translation();
+      const IkResult step = context_.solveIk(waypoint, path.back(), 2);
+      if (!step.ok()) return at.ok() ? kApproachJump : kIkGrasp;
+      if (jumps(step.q, path.back())) return kApproachJump;
+      path.push_back(step.q);
+    }
+  }
+  const ContactFilter in_hand{"source", context_.handLinks()};
+  if (!context_.stateValid(path.back(), approach_opening_, in_hand)) return kCollisionGrasp;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    if (i + 1 < path.size() && !context_.stateValid(path[i], approach_opening_, in_hand)) return kCollisionApproach;
+    if (!segmentValid(context_, path[i - 1], path[i], approach_opening_, in_hand)) return kCollisionApproach;
+  }
+  return nullptr;
 }
 
 Evaluation GraspProblem::decode(const Eigen::VectorXd& p, GraspPlan& plan) const { return evaluateInto(p, &plan); }
@@ -219,8 +261,12 @@ GraspPlan GraspPlanner::doSolve(const GraspRequest& request, const Termination& 
   // Re-check in the validation world at true size: pre-grasp, the approach, and the grasp.
   const Stopwatch validation_watch;
   const double distance = (plan.grasp_pose.translation() - plan.pregrasp_pose.translation()).norm();
-  plan.approach.times = {0.0, std::max(distance / k.approach_speed, 1e-3)};
-  plan.approach.positions = {plan.pregrasp_joints, plan.grasp_joints};
+  const double duration = std::max(distance / k.approach_speed, 1e-3);
+  const std::size_t n = plan.approach_joints.size();
+  plan.approach.times.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    plan.approach.times.push_back(duration * static_cast<double>(i) / static_cast<double>(n - 1));
+  plan.approach.positions = plan.approach_joints;
   const StateCheck pre = context.validateState(plan.pregrasp_joints, plan.approach_opening);
   if (!pre.valid) {
     setValidationFailure(plan, "pre-grasp state", pre.body_a, pre.body_b);

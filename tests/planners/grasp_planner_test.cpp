@@ -1,5 +1,6 @@
 #include "decant/core/error.hpp"
 #include "decant/core/units.hpp"
+#include "decant/kinematics/kinematic_data.hpp"
 #include "decant/planners/grasp_planner.hpp"
 #include "planner_test_util.hpp"
 
@@ -137,6 +138,65 @@ TEST(GraspPlanner, ValidationWorldObstacleTheModelLacksFailsThePlan) {
   const GraspPlan plan = planInContext<GraspPlanner>(*context, request);
   EXPECT_EQ(plan.status, PlanStatus::ValidationFailed) << plan.report.message;
   EXPECT_TRUE(plan.report.validation_body_a == "ghost" || plan.report.validation_body_b == "ghost");
+}
+
+TEST(GraspPlanner, AnObstacleOnTheNearestArmShapeIsPassedByAnother) {
+  // A ball where the pre-grasp's IK solution nearest the current joints has its elbow: the same
+  // grasp parameters stay valid through another arm shape (GraspParameters::arm_candidates).
+  const SceneSetup setup("iiwa14_default");
+  auto context = setup.context();
+  GraspRequest request;
+  request.stack.seed = 5;
+  const GraspPlan free_plan = planInContext<GraspPlanner>(*context, request);
+  ASSERT_TRUE(free_plan.ok()) << free_plan.report.message;
+  KinematicData data(*setup.model);
+  forwardKinematics(*setup.model, data, free_plan.pregrasp_joints, free_plan.approach_opening);
+  const int elbow = setup.model->robot().linkIndex("iiwa_link_4");
+  Pose ball = Pose::Identity();
+  ball.translation() = setup.situation.base_pose * data.link_poses[static_cast<std::size_t>(elbow)].translation();
+  Situation blocked = setup.situation;
+  blocked.obstacles.push_back(SceneObject{"elbow_ball", ball, {{"ball", Shape::sphere(0.03), Pose::Identity()}}});
+  context->setSituation(blocked);
+  GraspRequest r = inContext<GraspRequest>(*context, request);
+  r.parameters.arm_candidates = 0;
+  EXPECT_EQ(GraspProblem(*context, r).evaluate(free_plan.parameters).reason, "collision pregrasp");
+  r.parameters.arm_candidates = GraspParameters{}.arm_candidates;
+  const Evaluation e = GraspProblem(*context, r).evaluate(free_plan.parameters);
+  EXPECT_TRUE(e.valid) << e.reason;
+  GraspPlan plan;
+  ASSERT_TRUE(GraspProblem(*context, r).decode(free_plan.parameters, plan).valid);
+  EXPECT_FALSE(plan.pregrasp_joints.isApprox(free_plan.pregrasp_joints, 1e-3));
+}
+
+TEST(GraspPlanner, AFarLowSourceIsApproachedInStepsWithinTheJointStep) {
+  // A short cup far out on the PR2's table: the grasp's IK from the pre-grasp lands on another
+  // branch (or needs more than one step's joint change), so the approach follows the straight line
+  // in GraspParameters::approach_steps steps; each step stays within max_approach_joint_step.
+  SceneSetup setup("pr2_left_default");
+  setup.situation.source = setup.library.container("cup_wide");
+  const double z = setup.situation.source_pose.translation().z();
+  Vec3 at = setup.situation.base_pose * Vec3(0.90, 0.10, 0.0);
+  at.z() = z;
+  setup.situation.source_pose.translation() = at;
+  auto context = setup.context();
+  GraspRequest request;
+  request.stack.seed = 3;
+  request.parameters.approach_steps = 1;
+  request.parameters.arm_candidates = 0;
+  const GraspPlan single = planInContext<GraspPlanner>(*context, request);
+  request.parameters = GraspParameters{};
+  const GraspPlan plan = planInContext<GraspPlanner>(*context, request);
+  ASSERT_TRUE(plan.ok()) << plan.report.message << " (single step: " << single.report.message << ")";
+  EXPECT_FALSE(single.ok()) << single.report.message;
+  ASSERT_GE(plan.approach_joints.size(), 2u);
+  EXPECT_EQ(plan.approach.positions.size(), plan.approach_joints.size());
+  EXPECT_TRUE(plan.approach_joints.front().isApprox(plan.pregrasp_joints));
+  EXPECT_TRUE(plan.approach_joints.back().isApprox(plan.grasp_joints));
+  for (std::size_t i = 1; i < plan.approach_joints.size(); ++i)
+    EXPECT_LE((plan.approach_joints[i] - plan.approach_joints[i - 1]).cwiseAbs().maxCoeff(),
+              request.parameters.max_approach_joint_step + 1e-12);
+  for (std::size_t i = 1; i < plan.approach.times.size(); ++i)
+    EXPECT_GT(plan.approach.times[i], plan.approach.times[i - 1]);
 }
 
 }  // namespace

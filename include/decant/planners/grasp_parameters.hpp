@@ -24,9 +24,16 @@ struct GraspParameters {
   double min_margin = 0.03;            ///< Mouth-to-finger margin below this is invalid [m].
   double good_margin = 0.05;           ///< Margin below this costs (good - margin) / good [m].
   double margin_factor = 1.2;          ///< Container collision scale while planning.
-  double max_approach_joint_step = 0.6;///< Ours: largest joint change between pre-grasp and grasp [rad].
+  double max_approach_joint_step = 0.6;///< Ours: largest joint change between consecutive approach waypoints [rad].
   double min_base_clearance = 0.005;   ///< Ours: the hand stays this far above the container's base (the table) [m].
   double approach_speed = 0.05;        ///< Ours: tool speed of the approach motion [m/s].
+  /// Ours: when the pre-grasp's IK solution nearest the current joints collides (an elbow on an
+  /// obstacle or the table) or its approach fails, IK from this many fixed, spread-out arm
+  /// configurations is tried as well (a redundant arm reaches the same pose another way).
+  int arm_candidates = 8;
+  /// Ours: when the grasp's IK from the pre-grasp fails or jumps, the approach is followed in this
+  /// many straight steps, each IK seeded from the one before.
+  int approach_steps = 4;
   /// Stack constants: 1000 evaluations, sigma0 0.7 pi, init guess (3, [200, 4000]), db (3, 1000)
   /// (REFERENCE §1); ours: the tolerances (score changes below 1e-3 and steps below 0.02 rad or
   /// 0.02 of the height range mean nothing to a grasp), the 0.25 situation radius of warm starts

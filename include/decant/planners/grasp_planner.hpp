@@ -45,7 +45,10 @@ struct GraspPlan : PlanResult {
   double approach_opening = 0.0;         ///< Opening while approaching [m].
   double close_opening = 0.0;            ///< Opening commanded to close [m].
   Pose source_in_tool = Pose::Identity();///< The source in the tool frame once grasped.
-  JointTrajectory approach;              ///< Pre-grasp to grasp, timed (validated densely).
+  /// Ours: the joints along the straight approach, pre-grasp to grasp inclusive (two when the grasp's
+  /// IK from the pre-grasp lies within max_approach_joint_step, else approach_steps + 1).
+  std::vector<Eigen::VectorXd> approach_joints;
+  JointTrajectory approach;              ///< Through approach_joints, timed (validated densely).
 };
 
 /// The decoded geometry of one parameter vector (no IK).
@@ -83,6 +86,10 @@ public:
 
 private:
   Evaluation evaluateInto(const Eigen::VectorXd& p, GraspPlan* plan) const;
+  /// Aspect (5) for one IK seed of the pre-grasp: null with the approach's joints, pre-grasp to
+  /// grasp, in `path`, or the name of the failing check.
+  const char* armAt(const GraspGeometry& g, const Eigen::VectorXd& seed, std::uint64_t random_seed,
+                    std::vector<Eigen::VectorXd>& path) const;
 
   PlannerContext& context_;
   GraspParameters parameters_;
@@ -97,6 +104,7 @@ private:
   Eigen::Matrix3d grasp_to_tool_;     ///< Rotation of the tool frame in the grasp frame.
   std::vector<Vec3> finger_corners_;  ///< Finger collision-box corners in the grasp frame, open gripper.
   std::vector<Vec3> hand_corners_;    ///< Hand (fingers and palm) collision-box corners, grasp frame.
+  std::vector<Eigen::VectorXd> arm_seeds_; ///< GraspParameters::arm_candidates fixed IK seeds.
 };
 
 /// Plans a grasp (seed 001 §7.2.1) and re-checks it in the validation world: StartInCollision
