@@ -24,6 +24,7 @@ const ParameterTable<GraspParameters>& graspParameterTable() {
           namedParameter("min_base_clearance", closedRange(0, 0.5), &G::min_base_clearance),
           namedParameter("approach_speed", leftOpenRange(0, 2), &G::approach_speed),
           namedParameter("arm_candidates", closedRange(0, 64), &G::arm_candidates),
+          namedParameter("arm_penalty", closedRange(0, 100), &G::arm_penalty),
           namedParameter("approach_steps", closedRange(1, 64), &G::approach_steps),
       },
       &G::stack);

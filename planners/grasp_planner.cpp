@@ -170,9 +170,12 @@ Evaluation GraspProblem::evaluateInto(const Eigen::VectorXd& p, GraspPlan* plan)
   const Situation& s = context_.situation();
   std::vector<Eigen::VectorXd> path;
   const char* failure = armAt(g, s.joints, 1, path);
-  if (failure != nullptr && failure != kIkPregrasp)
+  if (failure != nullptr && failure != kIkPregrasp) {
     for (std::size_t c = 0; c < arm_seeds_.size() && failure != nullptr; ++c)
       if (armAt(g, arm_seeds_[c], 3 + c, path) == nullptr) failure = nullptr;
+    // The arm shape near the current joints, where one serves, is the one later motions expect.
+    if (failure == nullptr) score -= k.arm_penalty;
+  }
   if (failure != nullptr) return Evaluation::invalid(failure);
 
   if (plan != nullptr) {

@@ -162,7 +162,9 @@ TEST(GraspPlanner, AnObstacleOnTheNearestArmShapeIsPassedByAnother) {
   EXPECT_EQ(GraspProblem(*context, r).evaluate(free_plan.parameters).reason, "collision pregrasp");
   r.parameters.arm_candidates = GraspParameters{}.arm_candidates;
   const Evaluation e = GraspProblem(*context, r).evaluate(free_plan.parameters);
-  EXPECT_TRUE(e.valid) << e.reason;
+  ASSERT_TRUE(e.valid) << e.reason;
+  // Another arm shape costs arm_penalty: where the one near the current joints serves, it wins.
+  EXPECT_NEAR(e.value, free_plan.score - r.parameters.arm_penalty, 1e-9);
   GraspPlan plan;
   ASSERT_TRUE(GraspProblem(*context, r).decode(free_plan.parameters, plan).valid);
   EXPECT_FALSE(plan.pregrasp_joints.isApprox(free_plan.pregrasp_joints, 1e-3));

@@ -31,6 +31,7 @@ struct GraspParameters {
   /// obstacle or the table) or its approach fails, IK from this many fixed, spread-out arm
   /// configurations is tried as well (a redundant arm reaches the same pose another way).
   int arm_candidates = 8;
+  double arm_penalty = 0.2;            ///< Ours: score penalty of a grasp reached only through one of those arm shapes.
   /// Ours: when the grasp's IK from the pre-grasp fails or jumps, the approach is followed in this
   /// many straight steps, each IK seeded from the one before.
   int approach_steps = 4;
