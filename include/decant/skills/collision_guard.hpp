@@ -40,8 +40,8 @@ public:
   /// "options.tolerated_depth" (unless non-negative).
   CollisionGuardedRobot(RobotInterface& inner, PlannerContext& context, CollisionGuardOptions options = {});
 
-  /// Refuses with "blocked" (no time passes) when the first control step's end state of the
-  /// current command collides in the planning world; else forwards.
+  /// Refuses with "blocked" (no time passes) when the predicted end of the first control step of
+  /// the current command brings a pair deeper than the header comment allows; else forwards.
   MotionResult wait(double seconds) override;
   void setPouringEdge(const Pose& edge_in_tool) override;     ///< Forwarded, remembered for the prediction; the state now is the start state.
   void commandPouring(const PouringCommand& command) override; ///< Forwarded, and remembered for the prediction.
