@@ -48,8 +48,14 @@ if(DECANT_BUILD_BENCHMARKS)
   # The honest success benchmark holds on any seed (issue 19 §5): three seeds of 30 trials whose
   # Wilson intervals overlap (success_seeds.py says why not the stricter rate-in-interval check),
   # no infeasible scene reported a success.
+  # Under the sanitizers 10 trials a seed: the code path for memory errors (30 take 11 minutes there).
+  if(DECANT_SANITIZE)
+    set(success_seed_trials 10)
+  else()
+    set(success_seed_trials 30)
+  endif()
   add_test(NAME cli.bench_success_seeds COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/success_seeds.py
-    $<TARGET_FILE:decant> ${CMAKE_CURRENT_BINARY_DIR}/success_seeds 1 2 3)
+    --trials ${success_seed_trials} $<TARGET_FILE:decant> ${CMAKE_CURRENT_BINARY_DIR}/success_seeds 1 2 3)
   set_tests_properties(cli.bench_success_seeds PROPERTIES PASS_REGULAR_EXPRESSION "success_seeds: ok" TIMEOUT 600
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
   add_test(NAME cli.bench_flow_smoke COMMAND decant bench flow --quick --json ${CMAKE_CURRENT_BINARY_DIR}/bench_flow.json)

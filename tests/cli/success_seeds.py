@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """bench success holds on any seed (issue 19 §5): three seeds of 30 trials each, every two seeds'
 95 % Wilson intervals overlapping, and on no seed an infeasible scene reported a success (per
-class). Usage: success_seeds.py DECANT OUTDIR [SEED ...]
+class). Usage: success_seeds.py [--trials N] DECANT OUTDIR [SEED ...] (N: 30 by default; the
+sanitizer build passes fewer, since it checks the code path for memory errors, not the statistics).
 
 Issue 19 §5 asks for each seed's rate inside the others' intervals. At 27 feasible scenes a seed
 and a rate near 0.5 (where bench success stands today), two draws of one and the same distribution
@@ -16,13 +17,17 @@ import sys
 
 
 def main() -> int:
-    decant, out_dir = sys.argv[1], sys.argv[2]
-    seeds = [int(s) for s in sys.argv[3:]] or [1, 2, 3]
+    args = sys.argv[1:]
+    trials = 30
+    if args[:1] == ["--trials"]:
+        trials, args = int(args[1]), args[2:]
+    decant, out_dir = args[0], args[1]
+    seeds = [int(s) for s in args[2:]] or [1, 2, 3]
     os.makedirs(out_dir, exist_ok=True)
     runs = {}
     for seed in seeds:
         path = os.path.join(out_dir, f"bench_success_seed{seed}.json")
-        subprocess.run([decant, "bench", "success", "--trials", "30", "--episodes", "1", "--seed", str(seed),
+        subprocess.run([decant, "bench", "success", "--trials", str(trials), "--episodes", "1", "--seed", str(seed),
                         "--json", path], check=True, stdout=subprocess.DEVNULL)
         with open(path) as f:
             runs[seed] = json.load(f)
