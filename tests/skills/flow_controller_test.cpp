@@ -287,6 +287,27 @@ TEST(FlowController, SpreadingFollowsThePointsWhileTippingAlone) {
   EXPECT_NEAR(moved.z(), 0.0, 0.003);  // the height stayed head control's
 }
 
+TEST(FlowController, SpreadingWithSkillsUsesTheRequestedSkills) {
+  // A material that may jam, spread: tipping alone cannot free it, so the request's skills run.
+  const PourScene& s = scene("cup_wide");
+  ASSERT_TRUE(s.ok);
+  auto robot = makeRobot(s, "rice", kRiceFill, 58);
+  const Pose edge0 = robot->toolPose() * s.grasp.source_in_tool * tippingFrame(s.pour.source_edge);
+  Vec3 along = edge0.linear().col(0);
+  along.z() = 0.0;
+  along.normalize();
+  FlowControlRequest request = flowRequest(s, "rice", kRiceFill, 0.08, 30.0);
+  request.skills = {"shaking_a"};
+  request.spreading_points = {edge0.translation() + 0.01 * along, edge0.translation() + 0.02 * along};
+  request.spread_with_skills = true;
+  FlowController controller(*robot, request);
+  Trace trace;
+  const FlowControlResult r = controller.run(trace);
+  ASSERT_NE(r.status, MachineStatus::Failed) << r.failure;
+  ASSERT_FALSE(r.skills_used.empty());
+  for (const std::string& k : r.skills_used) EXPECT_EQ(k, "shaking_a");
+}
+
 TEST(FlowController, SameSeedGivesTheSameTrace) {
   const PourScene& s = scene("bottle_jam_b4");
   ASSERT_TRUE(s.ok);

@@ -335,6 +335,39 @@ TEST(OnsetController, PredictsTheInnerVolumeOnsetAndShapesFindFlow) {
               p.back_rotation_share * 0.3 / 0.3, 1e-12);
 }
 
+TEST(OnsetController, UncertaintiesSlowDownFromTheEarliestOnsetTheyAllow) {
+  const PourScene& scene = cupScene();
+  ASSERT_TRUE(scene.ok);
+  const MaterialModel rice = scene.library.material("rice");
+  const Eigen::Matrix3d upright = scene.pour.source_pose.linear();
+  OnsetController exact(scene.at_pour.source, rice, scene.pour.source_edge);
+  exact.start(upright, kRiceFill);
+  EXPECT_EQ(exact.earliestOnset(), exact.onset());  // no uncertainty: the onset itself
+  OnsetParameters fuller;
+  fuller.mass_uncertainty = 0.25;
+  OnsetController by_mass(scene.at_pour.source, rice, scene.pour.source_edge, fuller);
+  by_mass.start(upright, kRiceFill);
+  EXPECT_EQ(by_mass.onset(), exact.onset());  // the prediction itself is unchanged
+  EXPECT_NEAR(by_mass.earliestOnset(), exact.onsetFor(1.25 * kRiceFill), 2e-3);  // as for 25 % more
+  EXPECT_LT(by_mass.earliestOnset(), exact.onset() - 0.01);
+  OnsetParameters both = fuller;
+  both.friction_uncertainty = 0.3;
+  OnsetController by_both(scene.at_pour.source, rice, scene.pour.source_edge, both);
+  by_both.start(upright, kRiceFill);
+  EXPECT_LT(by_both.earliestOnset(), by_mass.earliestOnset() - 0.01);  // a lower angle of repose flows earlier still
+  // The slow band starts margin before the earliest onset and still ends band past the onset.
+  const double margin = both.margin;
+  EXPECT_EQ(by_both.findFlowVelocity(by_both.earliestOnset() - margin + 0.005, 0.3), both.slow_velocity);
+  EXPECT_EQ(exact.findFlowVelocity(by_both.earliestOnset() - margin + 0.005, 0.3), 0.3);
+  EXPECT_EQ(by_both.findFlowVelocity(by_both.onset() + both.band + 0.01, 0.3), 0.3);
+  OnsetParameters bad;
+  bad.friction_uncertainty = 1.5;
+  EXPECT_THROW(OnsetController(scene.at_pour.source, rice, scene.pour.source_edge, bad), InvalidArgument);
+  bad = {};
+  bad.mass_uncertainty = -0.1;
+  EXPECT_THROW(OnsetController(scene.at_pour.source, rice, scene.pour.source_edge, bad), InvalidArgument);
+}
+
 TEST(OnsetController, MisuseNamesTheArgument) {
   const PourScene& scene = cupScene();
   ASSERT_TRUE(scene.ok);
