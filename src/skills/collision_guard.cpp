@@ -75,13 +75,12 @@ MotionResult CollisionGuardedRobot::wait(double seconds) {
       // Each pair into the paddings no deeper than tolerated_depth, than it is now, or than at the
       // state velocity control started from.
       const Depths now = depths(q, opening);
-      for (const auto& [pair, depth] : depths(ik.q, opening)) {
-        const auto at = [&](const Depths& d) {
-          const auto it = d.find(pair);
-          return it == d.end() ? 0.0 : it->second;
-        };
-        if (depth > std::max({options_.tolerated_depth, at(now), at(start_depths_)}) + kDeeper) blocked = true;
-      }
+      const auto at = [](const Depths& d, const Depths::key_type& pair) {
+        const auto it = d.find(pair);
+        return it == d.end() ? 0.0 : it->second;
+      };
+      for (const auto& [pair, depth] : depths(ik.q, opening))
+        if (depth > std::max({options_.tolerated_depth, at(now, pair), at(start_depths_, pair)}) + kDeeper) blocked = true;
     }
   }
   if (blocked) {
