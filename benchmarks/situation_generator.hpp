@@ -169,6 +169,14 @@ public:
 
   RandomStream& random() { return random_; }
 
+  /// Radius of a container's bounding circle about its frame's vertical axis [m].
+  static double radius(const ContainerModel& c) {
+    const Eigen::AlignedBox3d& b = c.bounding_box;
+    return std::max({b.min().head<2>().norm(), b.max().head<2>().norm(),
+                     Eigen::Vector2d(b.min().x(), b.max().y()).norm(), Eigen::Vector2d(b.max().x(), b.min().y()).norm()});
+  }
+
+
 private:
   /// One placement of `source` and a drawn receiver: apart, with the robot's start state free.
   std::optional<Situation> tryPlacing(const ContainerModel& source) {
@@ -209,11 +217,6 @@ private:
     p.translation() += Vec3(random_.uniform(-spread, spread), random_.uniform(-spread, spread), 0.0);
     p.linear() = Eigen::AngleAxisd(random_.uniform(-kPi, kPi), Vec3::UnitZ()) * around.linear();
     return p;
-  }
-  static double radius(const ContainerModel& c) {
-    const Eigen::AlignedBox3d& b = c.bounding_box;
-    return std::max({b.min().head<2>().norm(), b.max().head<2>().norm(),
-                     Eigen::Vector2d(b.min().x(), b.max().y()).norm(), Eigen::Vector2d(b.max().x(), b.min().y()).norm()});
   }
 
   const ModelLibrary& library_;

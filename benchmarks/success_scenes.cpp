@@ -11,13 +11,6 @@
 namespace decant::bench {
 namespace {
 
-/// Radius of a container's bounding circle about its frame's vertical axis [m].
-double footprintRadius(const ContainerModel& c) {
-  const Eigen::AlignedBox3d& b = c.bounding_box;
-  return std::max({b.min().head<2>().norm(), b.max().head<2>().norm(), Eigen::Vector2d(b.min().x(), b.max().y()).norm(),
-                   Eigen::Vector2d(b.max().x(), b.min().y()).norm()});
-}
-
 /// Radius of a scene object's bounding circle about its frame's origin [m].
 double footprintRadius(const SceneObject& o) {
   const Eigen::AlignedBox3d b = boundingBox(o.shapes);
@@ -65,7 +58,7 @@ bool SuccessScenes::freeOf(const Situation& s, const Vec3& at, double radius) co
   const auto apart = [&](const Pose& pose, double r) {
     return (pose.translation() - at).head<2>().norm() >= r + radius + distribution_.obstacle_gap;
   };
-  return apart(s.source_pose, footprintRadius(s.source)) && apart(s.receiver_pose, footprintRadius(s.receiver));
+  return apart(s.source_pose, SituationGenerator::radius(s.source)) && apart(s.receiver_pose, SituationGenerator::radius(s.receiver));
 }
 
 std::vector<SceneObject> SuccessScenes::drawObstacles(const Situation& s, RandomStream& random) {
@@ -116,7 +109,7 @@ std::vector<SceneObject> SuccessScenes::drawObstacles(const Situation& s, Random
 Situation SuccessScenes::draw(const ContainerModel& source, const ContainerModel& receiver, RandomStream& random) {
   const double top = table_.max().z();
   const auto place = [&](const ContainerModel& c, Pose& pose) {
-    const double r = footprintRadius(c) + distribution_.edge_margin;
+    const double r = SituationGenerator::radius(c) + distribution_.edge_margin;
     for (int attempt = 0; attempt < kMaxRedraws; ++attempt) {
       const Vec3 at(random.uniform(table_.min().x() + r, table_.max().x() - r),
                     random.uniform(table_.min().y() + r, table_.max().y() - r), top);
@@ -137,7 +130,7 @@ Situation SuccessScenes::draw(const ContainerModel& source, const ContainerModel
     if (!place(source, s.source_pose) || !place(receiver, s.receiver_pose))
       throw Error("bench success: no reachable place on the table for " + source.name + " or " + receiver.name);
     const double gap = (s.source_pose.translation() - s.receiver_pose.translation()).head<2>().norm() -
-                       footprintRadius(source) - footprintRadius(receiver);
+                       SituationGenerator::radius(source) - SituationGenerator::radius(receiver);
     if (gap < kMinGap) continue;
     s.obstacles = drawObstacles(s, random);
     probe_.setSituation(s);  // the robot's start state must be free in the drawn scene

@@ -263,18 +263,36 @@ TEST(FlowController, HeadControlNeverBringsTheSourceCloserToTheTableThanTheClear
   EXPECT_LT(low, s.table_height + parameters.table_clearance + 0.005);  // and went down to it
 }
 
+/// A spreading run on cup_wide: two points 1 and 2 cm from the starting edge along the tipping
+/// axis (level, so the stream stays over the receiver and the hand off its rim).
+struct SpreadingRun {
+  std::unique_ptr<SimulatedRobot> robot;
+  Pose edge0;
+  Vec3 along;
+  FlowControlRequest request;
+};
+
+SpreadingRun spreadingRun(const PourScene& s) {
+  SpreadingRun run;
+  run.robot = makeRobot(s, "rice", kRiceFill, 58);
+  run.edge0 = run.robot->toolPose() * s.grasp.source_in_tool * tippingFrame(s.pour.source_edge);
+  run.along = run.edge0.linear().col(0);
+  run.along.z() = 0.0;
+  run.along.normalize();
+  run.request = flowRequest(s, "rice", kRiceFill, 0.08, 30.0);
+  run.request.spreading_points = {run.edge0.translation() + 0.01 * run.along, run.edge0.translation() + 0.02 * run.along};
+  return run;
+}
+
 TEST(FlowController, SpreadingFollowsThePointsWhileTippingAlone) {
   const PourScene& s = scene("cup_wide");
   ASSERT_TRUE(s.ok);
-  auto robot = makeRobot(s, "rice", kRiceFill, 58);
-  const Pose edge0 = robot->toolPose() * s.grasp.source_in_tool * tippingFrame(s.pour.source_edge);
-  // Along the tipping axis (level), so the stream stays over the receiver and the hand off its rim.
-  Vec3 along = edge0.linear().col(0);
-  along.z() = 0.0;
-  along.normalize();
-  FlowControlRequest request = flowRequest(s, "rice", kRiceFill, 0.08, 30.0);
+  SpreadingRun run = spreadingRun(s);
+  auto& robot = run.robot;
+  const Pose& edge0 = run.edge0;
+  const Vec3& along = run.along;
+  FlowControlRequest& request = run.request;
   request.skills = {"shaking_a", "shaking_b"};  // spreading uses tipping regardless (seed 001 §5.4)
-  request.spreading_points = {edge0.translation() + 0.01 * along, edge0.translation() + 0.02 * along};
   FlowController controller(*robot, request);
   Trace trace;
   const FlowControlResult r = controller.run(trace);
@@ -291,16 +309,11 @@ TEST(FlowController, SpreadingWithSkillsUsesTheRequestedSkills) {
   // A material that may jam, spread: tipping alone cannot free it, so the request's skills run.
   const PourScene& s = scene("cup_wide");
   ASSERT_TRUE(s.ok);
-  auto robot = makeRobot(s, "rice", kRiceFill, 58);
-  const Pose edge0 = robot->toolPose() * s.grasp.source_in_tool * tippingFrame(s.pour.source_edge);
-  Vec3 along = edge0.linear().col(0);
-  along.z() = 0.0;
-  along.normalize();
-  FlowControlRequest request = flowRequest(s, "rice", kRiceFill, 0.08, 30.0);
+  SpreadingRun run = spreadingRun(s);
+  FlowControlRequest& request = run.request;
   request.skills = {"shaking_a"};
-  request.spreading_points = {edge0.translation() + 0.01 * along, edge0.translation() + 0.02 * along};
   request.spread_with_skills = true;
-  FlowController controller(*robot, request);
+  FlowController controller(*run.robot, request);
   Trace trace;
   const FlowControlResult r = controller.run(trace);
   ASSERT_NE(r.status, MachineStatus::Failed) << r.failure;
