@@ -5,7 +5,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace decant {
 
@@ -128,10 +130,144 @@ InnerGeometry readInner(const detail::YamlField& inner) {
     }
     requireSimplePolygon(as3d, *footprint);
   }
+  if (auto bottom = inner.optional("bottom")) out.bottom = bottom->nonNegativeLength();
   out.height = inner.required("height").length();
   out.mouth_opening = inner.required("mouth_opening").length();
   inner.finish();
   return out;
+}
+
+/// Heights of a profile's segments are cut into pieces whose radius changes by at most this [m].
+constexpr double kProfileRadiusStep = 0.003;
+
+/// Reads a profile: (r, z) points, r >= 0, z not decreasing, at least two.
+std::vector<Eigen::Vector2d> readProfile(const detail::YamlField& field) {
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& p : field.elements(field.limits().max_points, "points")) {
+    const auto rz = p.elements();
+    if (rz.size() != 2) p.fail("expected [r, z], got " + std::to_string(rz.size()) + " numbers");
+    const double r = rz[0].nonNegativeLength(), z = rz[1].coordinate();
+    if (!out.empty() && z < out.back().y())
+      p.fail("heights must not decrease along the profile (" + std::to_string(z) + " after " +
+             std::to_string(out.back().y()) + ")");
+    out.emplace_back(r, z);
+  }
+  if (out.size() < 2) field.fail("a profile needs at least 2 points, got " + std::to_string(out.size()));
+  return out;
+}
+
+/// The profile's radius at height z (linear between its points; the widest where it is
+/// horizontal there); -1 outside its heights.
+double profileRadius(const std::vector<Eigen::Vector2d>& profile, double z) {
+  double r = -1.0;
+  for (std::size_t i = 0; i + 1 < profile.size(); ++i) {
+    const Eigen::Vector2d& a = profile[i];
+    const Eigen::Vector2d& b = profile[i + 1];
+    if (z < a.y() - 1e-12 || z > b.y() + 1e-12) continue;
+    const double t = b.y() > a.y() ? std::clamp((z - a.y()) / (b.y() - a.y()), 0.0, 1.0) : 0.0;
+    r = std::max({r, a.x() + t * (b.x() - a.x()), b.y() == a.y() ? std::max(a.x(), b.x()) : -1.0});
+  }
+  return r;
+}
+
+/// A round body from its revolved outer and inner profiles: collision cylinders along the outer
+/// one, the inner volume, and the rim circle of the inner one's last point as the mouth.
+void readRevolved(const detail::YamlField& revolved, ContainerModel& c, bool mouth_given) {
+  revolved.requireMap();
+  const auto outer_field = revolved.required("outer");
+  const auto inner_field = revolved.required("inner");
+  const std::vector<Eigen::Vector2d> outer = readProfile(outer_field);
+  const std::vector<Eigen::Vector2d> inner = readProfile(inner_field);
+  long segments = kDefaultMouthSegments;
+  if (auto s = revolved.optional("segments")) segments = s->integer(3, static_cast<long>(revolved.limits().max_points));
+  std::optional<double> opening;
+  if (auto o = revolved.optional("mouth_opening")) opening = o->length();
+  revolved.finish();
+  // The inner profile widens and then narrows at most once (a bottle's shoulder), and lies inside
+  // the outer one.
+  bool narrowing = false;
+  for (std::size_t i = 1; i < inner.size(); ++i) {
+    if (inner[i].x() < inner[i - 1].x() - 1e-12) narrowing = true;
+    else if (narrowing && inner[i].x() > inner[i - 1].x() + 1e-12)
+      inner_field.fail("the inner profile widens again at point " + std::to_string(i) +
+                       " after narrowing; it may widen and then narrow once (a bottle's shoulder)");
+  }
+  if (inner.back().x() <= 0.0) inner_field.fail("the inner profile's last point (the mouth) needs a radius > 0");
+  for (std::size_t i = 0; i < inner.size(); ++i) {
+    const double r = profileRadius(outer, inner[i].y());
+    if (r < 0.0 || inner[i].x() > r + 1e-9)
+      inner_field.fail("point " + std::to_string(i) + " lies outside the outer profile");
+  }
+  // Collision: each outer segment a stack of cylinders, each as wide as the segment's widest point
+  // over its height, cut so the radius changes by at most kProfileRadiusStep per piece.
+  for (std::size_t i = 0; i + 1 < outer.size(); ++i) {
+    const Eigen::Vector2d& a = outer[i];
+    const Eigen::Vector2d& b = outer[i + 1];
+    const double dz = b.y() - a.y();
+    if (dz < kMinPointSpacing) continue;
+    const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(b.x() - a.x()) / kProfileRadiusStep)));
+    for (int k = 0; k < pieces; ++k) {
+      const double t0 = static_cast<double>(k) / pieces, t1 = static_cast<double>(k + 1) / pieces;
+      const double r = std::max(a.x() + t0 * (b.x() - a.x()), a.x() + t1 * (b.x() - a.x()));
+      if (r <= 0.0) continue;
+      CollisionShape shape;
+      shape.name = "revolved_" + std::to_string(c.collision.size());
+      shape.shape = Shape::cylinder(r, dz / pieces);
+      shape.origin.translation() = Vec3(0.0, 0.0, a.y() + 0.5 * (t0 + t1) * dz);
+      c.collision.push_back(shape);
+    }
+  }
+  if (c.collision.empty()) outer_field.fail("the outer profile has no height");
+  c.inner.profile = inner;
+  c.inner.bottom = inner.front().y();
+  c.inner.height = inner.back().y() - inner.front().y();
+  if (c.inner.height <= 0.0) inner_field.fail("the inner profile has no height");
+  for (const auto& p : inner) c.inner.radius = std::max(c.inner.radius, p.x());
+  const double rim = inner.back().x();
+  c.inner.mouth_opening = opening.value_or(2.0 * rim);
+  if (!mouth_given) {
+    for (long i = 0; i < segments; ++i) {
+      const double angle = 2.0 * kPi * static_cast<double>(i) / static_cast<double>(segments);
+      c.mouth.emplace_back(rim * std::cos(angle), rim * std::sin(angle), inner.back().y());
+    }
+  }
+}
+
+/// A carton: a box of `size` with walls `wall` thick whose vertical edges are cut by `chamfer`;
+/// collision the box, the inner volume its chamfered footprint inset by the wall from the floor to
+/// the top, and (unless a mouth is given: a gable top's spout) the inner top as the mouth.
+void readCarton(const detail::YamlField& carton, ContainerModel& c, bool mouth_given) {
+  carton.requireMap();
+  const auto size_field = carton.required("size");
+  const Vec3 size = size_field.lengths();
+  const auto wall_field = carton.required("wall");
+  const double wall = wall_field.length();
+  double chamfer = 0.0;
+  std::optional<detail::YamlField> chamfer_field = carton.optional("chamfer");
+  if (chamfer_field) chamfer = chamfer_field->nonNegativeLength();
+  std::optional<double> opening;
+  if (auto o = carton.optional("mouth_opening")) opening = o->length();
+  carton.finish();
+  const double ix = 0.5 * size.x() - wall, iy = 0.5 * size.y() - wall;
+  if (ix <= 0.0 || iy <= 0.0 || size.z() <= 2.0 * wall) wall_field.fail("the walls leave no inside in a carton of this size");
+  // The inner chamfer: the outer one less what the wall takes off the diagonal (at least none).
+  const double cut = std::max(0.0, chamfer - wall * (std::sqrt(2.0) - 1.0));
+  if (chamfer_field && cut >= std::min(ix, iy)) chamfer_field->fail("the chamfer cuts the whole side away");
+  c.collision.push_back({"carton", Shape::box(size.x(), size.y(), size.z()), Pose::Identity()});
+  c.collision.back().origin.translation() = Vec3(0.0, 0.0, 0.5 * size.z());
+  std::vector<Eigen::Vector2d> footprint;
+  if (cut > 0.0) {
+    footprint = {{ix - cut, -iy}, {ix, -iy + cut}, {ix, iy - cut}, {ix - cut, iy},
+                 {-ix + cut, iy}, {-ix, iy - cut}, {-ix, -iy + cut}, {-ix + cut, -iy}};
+  } else {
+    footprint = {{ix, -iy}, {ix, iy}, {-ix, iy}, {-ix, -iy}};
+  }
+  c.inner.footprint = footprint;
+  c.inner.bottom = wall;
+  c.inner.height = size.z() - wall;
+  c.inner.mouth_opening = opening.value_or(2.0 * std::min(ix, iy));
+  if (!mouth_given)
+    for (const auto& p : footprint) c.mouth.emplace_back(p.x(), p.y(), size.z());
 }
 
 ContainerModel readContainer(const detail::YamlField& root) {
@@ -162,12 +298,32 @@ ContainerModel readContainer(const detail::YamlField& root) {
   } else if (c.role == ContainerRole::Source) {
     root.required("graspable");  // throws "missing required field"
   }
-  c.mouth = readMouth(root.required("mouth"));
-  const auto collision = root.required("collision");
-  c.collision = detail::readShapes(collision);
-  if (c.collision.empty()) collision.fail("a container needs at least one collision shape");
+  // The body: a revolved profile, a carton, or its parts given one by one (mouth, collision, inner).
+  const auto revolved = root.optional("revolved");
+  const auto carton = root.optional("carton");
+  const auto mouth = root.optional("mouth");
+  if (revolved && carton) carton->fail("give one of revolved and carton, not both");
+  if (revolved || carton) {
+    const detail::YamlField& body = revolved ? *revolved : *carton;
+    if (root.has("inner")) root.required("inner").fail("is derived from '" + std::string(revolved ? "revolved" : "carton") + "'; give one of them");
+    if (mouth) c.mouth = readMouth(*mouth);  // a spout instead of the derived rim
+    if (revolved) readRevolved(body, c, mouth.has_value());
+    else readCarton(body, c, mouth.has_value());
+    if (auto extra = root.optional("collision")) {  // parts beside the body: a handle, a spout
+      for (CollisionShape& shape : detail::readShapes(*extra)) {
+        for (const CollisionShape& other : c.collision)
+          if (other.name == shape.name) extra->fail("shape name '" + shape.name + "' is taken by the derived body");
+        c.collision.push_back(std::move(shape));
+      }
+    }
+  } else {
+    c.mouth = readMouth(root.required("mouth"));
+    const auto collision = root.required("collision");
+    c.collision = detail::readShapes(collision);
+    if (c.collision.empty()) collision.fail("a container needs at least one collision shape");
+    c.inner = readInner(root.required("inner"));
+  }
   c.bounding_box = boundingBox(c.collision);
-  c.inner = readInner(root.required("inner"));
   root.finish();
   return c;
 }

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace decant {
 
@@ -61,23 +62,70 @@ inline double columnMomentIntegral(double t, double a, double h) {
   return a * h * h * h / 6.0 + 0.5 * h * h * (t - a * h);
 }
 
+/// The column of a revolved inner profile ((r, z) points, z not decreasing) at distance rho from
+/// the axis: the heights where the profile is at least rho wide, as [z0, z0 + h]. A profile that
+/// widens and then narrows (a bottle's shoulder) gives one interval; one that bulges twice gives
+/// the span from the first to the last height (the loader refuses such profiles). False when the
+/// profile is nowhere that wide.
+bool profileColumn(const std::vector<Eigen::Vector2d>& profile, double rho, double& z0, double& h) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t i = 0; i + 1 < profile.size(); ++i) {
+    const Eigen::Vector2d& a = profile[i];
+    const Eigen::Vector2d& b = profile[i + 1];
+    const bool in_a = a.x() >= rho, in_b = b.x() >= rho;
+    if (!in_a && !in_b) continue;
+    double za = a.y(), zb = b.y();
+    if (in_a != in_b) {  // the crossing of r = rho
+      const double z = a.y() + (rho - a.x()) / (b.x() - a.x()) * (b.y() - a.y());
+      (in_a ? zb : za) = z;
+    }
+    lo = std::min(lo, za);
+    hi = std::max(hi, zb);
+  }
+  if (!(hi > lo)) return false;
+  z0 = lo;
+  h = hi - lo;
+  return true;
+}
+
 }  // namespace
 
 /// The per-rotation quantities of the column formulas.
 struct InnerVolume::Frame {
   Vec3 u;             // up in the container frame
   double a = 1.0;     // max(|u_z|, kMinSlope)
-  double shift = 0.0; // max(0, -u_z) H
+  double uz = 0.0;     // u_z, signed
   double half = 0.0;  // half the spread of u.p over one cell
   bool down = false;  // u_z < 0: the held part of a column is its top
 };
+
+/// t of the column formulas for a cell's column at `level`: level - u.(x, y, z0), plus |u_z| h
+/// when the container is upside down (the held part of the column is then its top).
+double InnerVolume::columnOffset(double level, const Frame& f, const Cell& c) {
+  return level - f.u.x() * c.x - f.u.y() * c.y - f.uz * c.z0 + (f.down ? f.a * c.h : 0.0);
+}
 
 InnerVolume::InnerVolume(const ContainerModel& container, InnerVolumeOptions options) {
   const InnerGeometry& inner = container.inner;
   require(options.cells >= 4, "options.cells", "must be at least 4");
   require(std::isfinite(inner.height) && inner.height > 0.0, "container.inner", "height must be positive");
   const bool polygon = inner.footprint.size() >= 3;
-  if (polygon) {
+  const bool revolved = !inner.profile.empty();
+  if (revolved) {
+    require(inner.profile.size() >= 2 && inner.footprint.empty(), "container.inner",
+            "a profile needs at least 2 points and no footprint");
+    for (std::size_t i = 0; i < inner.profile.size(); ++i) {
+      require(inner.profile[i].allFinite() && inner.profile[i].x() >= 0.0, "container.inner",
+              "profile radii must be finite and >= 0");
+      require(i == 0 || inner.profile[i].y() >= inner.profile[i - 1].y(), "container.inner",
+              "profile heights must not decrease");
+    }
+    double widest = 0.0;
+    for (const auto& p : inner.profile) widest = std::max(widest, p.x());
+    require(widest > 0.0, "container.inner", "profile has no width");
+    radius_ = widest;
+    area_ = kPi * radius_ * radius_;
+  } else if (polygon) {
     for (const auto& p : inner.footprint) require(p.allFinite(), "container.inner", "footprint is not finite");
     footprint_ = inner.footprint;
     area_ = polygonArea(footprint_);
@@ -90,7 +138,9 @@ InnerVolume::InnerVolume(const ContainerModel& container, InnerVolumeOptions opt
     area_ = kPi * radius_ * radius_;
   }
   require(!container.mouth.empty(), "container.mouth", "is empty");
+  require(std::isfinite(inner.bottom), "container.inner", "bottom is not finite");
   height_ = inner.height;
+  bottom_ = inner.bottom;
   mouth_opening_ = std::isfinite(inner.mouth_opening) ? std::max(0.0, inner.mouth_opening) : 0.0;
 
   // The footprint grid: cells of the bounding square, each measured by sub-samples; the areas are
@@ -128,18 +178,35 @@ InnerVolume::InnerVolume(const ContainerModel& container, InnerVolumeOptions opt
       }
       if (count == 0) continue;
       const double a = cell_size_ * cell_size_ * count / (kSubsamples * kSubsamples);
-      cells_.push_back({sx / count, sy / count, a});
+      Cell cell{sx / count, sy / count, a, bottom_, height_};
+      if (revolved && !profileColumn(inner.profile, std::hypot(cell.x, cell.y), cell.z0, cell.h)) continue;
+      cells_.push_back(cell);
       measured += a;
     }
   }
   require(!cells_.empty() && measured > 0.0, "container.inner", "footprint is smaller than the grid");
-  for (Cell& c : cells_) c.area *= area_ / measured;
+  if (!revolved) {  // a prism: every cell a full column, the areas scaled to the exact footprint
+    for (Cell& c : cells_) c.area *= area_ / measured;
+  }
+  capacity_ = 0.0;
+  double top = -std::numeric_limits<double>::infinity();
+  bottom_ = std::numeric_limits<double>::infinity();
+  Vec3 body = Vec3::Zero();  // the inner volume's centroid
+  for (const Cell& c : cells_) {
+    capacity_ += c.area * c.h;
+    body += c.area * c.h * Vec3(c.x, c.y, c.z0 + 0.5 * c.h);
+    bottom_ = std::min(bottom_, c.z0);
+    top = std::max(top, c.z0 + c.h);
+  }
+  require(capacity_ > 0.0, "container.inner", "has no volume");
+  body /= capacity_;
+  height_ = top - bottom_;
 
   // The mouth, holes in a lid above the inner height counted at the inner height.
   mouth_ = container.mouth;
   for (Vec3& p : mouth_) {
     require(p.allFinite(), "container.mouth", "is not finite");
-    p.z() = std::min(p.z(), height_);
+    p.z() = std::min(p.z(), bottom_ + height_);
   }
   Vec3 normal = Vec3::Zero();  // Newell's method
   Vec3 mean = Vec3::Zero();
@@ -154,10 +221,6 @@ InnerVolume::InnerVolume(const ContainerModel& container, InnerVolumeOptions opt
   mouth_area_ = 0.5 * normal.norm();
   if (mouth_area_ > 1e-12) {
     mouth_normal_ = normal.normalized();
-    Vec3 body = Vec3::Zero();
-    for (const Cell& c : cells_) body += c.area * Vec3(c.x, c.y, 0.0);
-    body /= area_;
-    body.z() = 0.5 * height_;
     if (mouth_normal_.dot(mean - body) < 0.0) mouth_normal_ = -mouth_normal_;
   } else {
     mouth_area_ = 0.0;
@@ -165,7 +228,7 @@ InnerVolume::InnerVolume(const ContainerModel& container, InnerVolumeOptions opt
   }
 }
 
-double InnerVolume::capacity() const { return area_ * height_; }
+double InnerVolume::capacity() const { return capacity_; }
 double InnerVolume::footprintArea() const { return area_; }
 const std::vector<Vec3>& InnerVolume::mouth() const { return mouth_; }
 
@@ -174,46 +237,41 @@ InnerVolume::Frame InnerVolume::frame(const Eigen::Matrix3d& rotation) const {
   f.u = rotation.transpose() * Vec3::UnitZ();
   f.a = std::max(std::abs(f.u.z()), kMinSlope);
   f.down = f.u.z() < 0.0;
-  f.shift = f.down ? -f.u.z() * height_ : 0.0;
+  f.uz = f.u.z();
   f.half = 0.5 * cell_size_ * (std::abs(f.u.x()) + std::abs(f.u.y()));
   return f;
 }
 
 void InnerVolume::levelBounds(const Frame& f, double& lo, double& hi) const {
-  // Support of the footprint along (u_x, u_y), padded by the cell spread.
-  double smin, smax;
-  if (footprint_.empty()) {
-    smax = radius_ * std::hypot(f.u.x(), f.u.y());
-    smin = -smax;
-  } else {
-    smin = smax = f.u.x() * footprint_.front().x() + f.u.y() * footprint_.front().y();
-    for (const auto& p : footprint_) {
-      const double s = f.u.x() * p.x() + f.u.y() * p.y();
-      smin = std::min(smin, s);
-      smax = std::max(smax, s);
-    }
+  // The range of u.p over every column, padded by the cell spread.
+  lo = std::numeric_limits<double>::infinity();
+  hi = -lo;
+  for (const Cell& c : cells_) {
+    const double s = f.u.x() * c.x + f.u.y() * c.y + f.uz * c.z0;
+    lo = std::min(lo, s + std::min(0.0, f.uz * c.h));
+    hi = std::max(hi, s + std::max(0.0, f.uz * c.h));
   }
-  lo = smin - f.shift - f.half;
-  hi = smax + f.a * height_ - f.shift + f.half;
+  lo -= f.half;
+  hi += f.half;
 }
 
 void InnerVolume::volumeAndArea(double level, const Frame& f, double& volume, double& area) const {
-  const double ux = f.u.x(), uy = f.u.y(), a = f.a, h = height_, base = level + f.shift;
+  const double a = f.a;
   double v = 0.0, dv = 0.0;
   if (f.half > kPointSpread) {
     const double half = f.half, inv = 1.0 / (2.0 * half);
     for (const Cell& c : cells_) {
-      const double t = base - ux * c.x - uy * c.y;
-      v += c.area * (columnLengthIntegral(t + half, a, h) - columnLengthIntegral(t - half, a, h));
-      dv += c.area * (columnLength(t + half, a, h) - columnLength(t - half, a, h));
+      const double t = columnOffset(level, f, c);
+      v += c.area * (columnLengthIntegral(t + half, a, c.h) - columnLengthIntegral(t - half, a, c.h));
+      dv += c.area * (columnLength(t + half, a, c.h) - columnLength(t - half, a, c.h));
     }
     v *= inv;
     dv *= inv;
   } else {
     for (const Cell& c : cells_) {
-      const double t = base - ux * c.x - uy * c.y;
-      v += c.area * columnLength(t, a, h);
-      if (t > 0.0 && t < a * h) dv += c.area / a;
+      const double t = columnOffset(level, f, c);
+      v += c.area * columnLength(t, a, c.h);
+      if (t > 0.0 && t < a * c.h) dv += c.area / a;
     }
   }
   volume = v;
@@ -232,12 +290,12 @@ Vec3 InnerVolume::centroidBelow(double level, const Eigen::Matrix3d& rotation) c
   require(std::isfinite(level), "level", "is not finite");
   requireRotation(rotation, "rotation");
   const Frame f = frame(rotation);
-  const double ux = f.u.x(), uy = f.u.y(), a = f.a, h = height_, base = level + f.shift;
+  const double ux = f.u.x(), uy = f.u.y(), a = f.a;
   const bool smooth = f.half > kPointSpread;
   const double inv = smooth ? 1.0 / (2.0 * f.half) : 0.0;
   double v = 0.0, mx = 0.0, my = 0.0, mz = 0.0;
   for (const Cell& c : cells_) {
-    const double t = base - ux * c.x - uy * c.y;
+    const double t = columnOffset(level, f, c), h = c.h;
     double length, half_square;  // the cell's mean column length and mean of length^2 / 2
     if (smooth) {
       length = (columnLengthIntegral(t + f.half, a, h) - columnLengthIntegral(t - f.half, a, h)) * inv;
@@ -247,19 +305,23 @@ Vec3 InnerVolume::centroidBelow(double level, const Eigen::Matrix3d& rotation) c
       half_square = 0.5 * length * length;
     }
     if (length <= 0.0) continue;
-    // z-moment of the held part: [0, L] when u_z >= 0, [H - L, H] when u_z < 0.
+    // z-moment of the held part: [0, L] above the column's bottom when u_z >= 0, [h - L, h] when u_z < 0.
     const double moment = f.down ? h * length - half_square : half_square;
     v += c.area * length;
     mx += c.area * length * c.x;
     my += c.area * length * c.y;
-    mz += c.area * moment;
+    mz += c.area * (c.z0 * length + moment);
   }
   if (v <= 0.0) {
-    // Nothing below the plane: the limit point, the lowest cell at the bottom (or the top).
+    // Nothing below the plane: the limit point, the lowest point of the columns along u (a column's
+    // bottom, or its top when the container is upside down).
     const Cell* lowest = &cells_.front();
-    for (const Cell& c : cells_)
-      if (ux * c.x + uy * c.y < ux * lowest->x + uy * lowest->y) lowest = &c;
-    return Vec3(lowest->x, lowest->y, f.down ? h : 0.0);
+    double lowest_level = std::numeric_limits<double>::infinity();
+    for (const Cell& c : cells_) {
+      const double s = ux * c.x + uy * c.y + f.uz * (f.down ? c.z0 + c.h : c.z0);
+      if (s < lowest_level - 1e-15) lowest_level = s, lowest = &c;
+    }
+    return Vec3(lowest->x, lowest->y, lowest->z0 + (f.down ? lowest->h : 0.0));
   }
   return Vec3(mx / v, my / v, mz / v);
 }

@@ -82,6 +82,8 @@ ContainerModel resizedContainer(const ContainerModel& container, double radial, 
   out.inner.radius *= s;
   for (Eigen::Vector2d& p : out.inner.footprint) p *= s;
   out.inner.height *= sz;
+  out.inner.bottom *= sz;
+  for (Eigen::Vector2d& p : out.inner.profile) p = Eigen::Vector2d(p.x() * s, p.y() * sz);
   out.inner.mouth_opening *= s;
   out.bounding_box = boundingBox(out.collision);
   return out;

@@ -1,5 +1,6 @@
 #include "decant/core/units.hpp"
 #include "decant/model/container_model.hpp"
+#include "decant/model/inner_volume.hpp"
 #include "model_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -31,6 +32,13 @@ inner:
   mouth_opening: 0.064
 )";
 
+/// `text` with the first occurrence of `from` replaced by `to`.
+std::string edit_text(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return text.replace(pos, from.size(), to);
+}
+
 /// kCup with the first occurrence of `from` replaced by `to`.
 std::string edit(const std::string& from, const std::string& to) {
   std::string text = kCup;
@@ -51,6 +59,109 @@ TEST(ContainerModel, ParsesAndComputesBoundingBox) {
   EXPECT_NEAR(c.bounding_box.min().z(), 0.0, 1e-12);
   EXPECT_NEAR(c.bounding_box.max().z(), 0.1, 1e-12);
   EXPECT_NEAR(c.initial_pouring_angle, deg2rad(45), 1e-15);
+}
+
+TEST(ContainerModel, RaisedInnerBottom) {
+  // A stemmed glass: the bowl's inner bottom 0.05 m above the base.
+  const ContainerModel flat = parseContainer(kCup, "cup.yaml");
+  EXPECT_DOUBLE_EQ(flat.inner.bottom, 0.0);  // shipped files, without the field, keep z = 0
+  const ContainerModel raised = parseContainer(edit("  height: 0.095", "  bottom: 0.05\n  height: 0.045"), "cup.yaml");
+  EXPECT_DOUBLE_EQ(raised.inner.bottom, 0.05);
+  EXPECT_DOUBLE_EQ(raised.inner.height, 0.045);
+  expectModelError([&] { parseContainer(edit("  height: 0.095", "  bottom: -0.01\n  height: 0.095"), "cup.yaml"); },
+                   "inner.bottom", "must not be negative");
+  expectModelError([&] { parseContainer(edit("  height: 0.095", "  bottom: .nan\n  height: 0.095"), "cup.yaml"); },
+                   "inner.bottom", "");
+}
+
+const std::string kGlass = R"(name: glass
+role: source
+empty_mass: 0.15
+graspable: {p1: [0, 0, 0.02], p2: [0, 0, 0.08], width: 0.008}
+revolved:
+  outer: [[0.035, 0], [0.035, 0.005], [0.004, 0.005], [0.004, 0.09], [0.03, 0.09], [0.042, 0.2]]
+  inner: [[0.026, 0.095], [0.04, 0.2]]
+collision:
+  - {name: foot_pad, cylinder: {radius: 0.036, length: 0.002}, position: [0, 0, 0.001]}
+)";
+
+TEST(ContainerModel, RevolvedProfilesDeriveTheBodyTheMouthAndTheInnerVolume) {
+  // A stemmed glass: a foot, a stem and a flaring bowl raised on it.
+  const ContainerModel glass = parseContainer(kGlass, "glass.yaml");
+  EXPECT_NEAR(glass.inner.bottom, 0.095, 1e-12);
+  EXPECT_NEAR(glass.inner.height, 0.105, 1e-12);
+  EXPECT_NEAR(glass.inner.radius, 0.04, 1e-12);
+  EXPECT_NEAR(glass.inner.mouth_opening, 0.08, 1e-12);
+  ASSERT_EQ(glass.inner.profile.size(), 2u);
+  ASSERT_EQ(glass.mouth.size(), 16u);  // the rim circle at the inner profile's top
+  for (const Vec3& m : glass.mouth) {
+    EXPECT_NEAR(m.head<2>().norm(), 0.04, 1e-12);
+    EXPECT_NEAR(m.z(), 0.2, 1e-12);
+  }
+  // Collision: the profile's cylinders (the bowl cut into 3 mm radius steps) and the extra pad.
+  EXPECT_EQ(glass.collision.back().name, "foot_pad");
+  EXPECT_GT(glass.collision.size(), 4u);
+  EXPECT_NEAR(glass.bounding_box.max().z(), 0.2, 1e-12);
+  EXPECT_NEAR(glass.bounding_box.max().x(), 0.042, 1e-12);
+  EXPECT_NEAR(glass.bounding_box.min().z(), 0.0, 1e-12);
+  // The stem is thin: at 50 mm height nothing is wider than it.
+  for (const CollisionShape& s : glass.collision) {
+    const double z = s.origin.translation().z();
+    if (s.shape.type == Shape::Type::Cylinder && std::abs(z - 0.05) < 0.5 * s.shape.length()) EXPECT_NEAR(s.shape.radius(), 0.004, 1e-12);
+  }
+  EXPECT_NO_THROW(InnerVolume{glass});
+  // A spout given as the mouth replaces the rim circle.
+  const ContainerModel spouted = parseContainer(kGlass + "mouth: {circle: {center: [0.035, 0, 0.2], radius: 0.006}}\n", "glass.yaml");
+  EXPECT_NEAR(spouted.mouthCentre().x(), 0.035, 1e-12);
+}
+
+TEST(ContainerModel, RevolvedAndCartonRefusalsNameTheField) {
+  const auto glass = [](const std::string& from, const std::string& to) {
+    std::string text = kGlass;
+    const auto pos = text.find(from);
+    EXPECT_NE(pos, std::string::npos) << from;
+    return text.replace(pos, from.size(), to);
+  };
+  expectModelError([&] { parseContainer(glass("[0.04, 0.2]]", "[0.05, 0.2]]"), "glass.yaml"); }, "revolved.inner",
+                   "lies outside the outer profile");
+  expectModelError([&] { parseContainer(glass("[0.04, 0.2]]", "[0.04, 0.08]]"), "glass.yaml"); }, "revolved.inner",
+                   "must not decrease");
+  expectModelError([&] { parseContainer(glass("inner: [[0.026, 0.095], [0.04, 0.2]]", "inner: [[0.026, 0.095], [0.01, 0.15], [0.03, 0.2]]"), "glass.yaml"); },
+                   "revolved.inner", "widens again");
+  expectModelError([&] { parseContainer(glass("inner: [[0.026, 0.095], [0.04, 0.2]]", "inner: [[0.026, 0.095]]"), "glass.yaml"); },
+                   "revolved.inner", "at least 2 points");
+  expectModelError([&] { parseContainer(glass("[0.035, 0], [0.035", "[-0.035, 0], [0.035"), "glass.yaml"); },
+                   "revolved.outer", "must not be negative");
+  expectModelError([&] { parseContainer(kGlass + "inner: {radius: 0.03, height: 0.1, mouth_opening: 0.06}\n", "glass.yaml"); },
+                   "inner", "is derived from 'revolved'");
+  expectModelError([&] { parseContainer(kGlass + "carton: {size: [0.07, 0.07, 0.2], wall: 0.001}\n", "glass.yaml"); },
+                   "carton", "not both");
+  expectModelError([&] { parseContainer(glass("name: foot_pad", "name: revolved_0"), "glass.yaml"); }, "collision",
+                   "taken by the derived body");
+}
+
+TEST(ContainerModel, CartonsDeriveAChamferedFootprint) {
+  const std::string carton = R"(name: carton
+role: source
+empty_mass: 0.03
+graspable: {p1: [0, 0, 0.03], p2: [0, 0, 0.15], width: 0.07}
+carton: {size: [0.07, 0.07, 0.195], wall: 0.001, chamfer: 0.006}
+mouth: {circle: {center: [0.02, 0, 0.195], radius: 0.01}}
+)";
+  const ContainerModel c = parseContainer(carton, "carton.yaml");
+  ASSERT_EQ(c.collision.size(), 1u);
+  EXPECT_NEAR(c.bounding_box.max().z(), 0.195, 1e-12);
+  ASSERT_EQ(c.inner.footprint.size(), 8u);  // the chamfered rectangle
+  EXPECT_NEAR(c.inner.bottom, 0.001, 1e-12);
+  EXPECT_NEAR(c.inner.height, 0.194, 1e-12);
+  EXPECT_NEAR(c.mouthCentre().x(), 0.02, 1e-12);  // the spout given, off the axis
+  const InnerVolume v(c);
+  const double side = 0.068, cut = 0.006 - 0.001 * (std::sqrt(2.0) - 1.0);
+  EXPECT_NEAR(v.footprintArea(), side * side - 2.0 * cut * cut, 1e-9);
+  expectModelError([&] { parseContainer(edit_text(carton, "wall: 0.001", "wall: 0.04"), "carton.yaml"); }, "carton.wall",
+                   "leave no inside");
+  expectModelError([&] { parseContainer(edit_text(carton, "chamfer: 0.006", "chamfer: 0.05"), "carton.yaml"); },
+                   "carton.chamfer", "cuts the whole side away");
 }
 
 TEST(ContainerModel, EllipseAndPointsMouths) {

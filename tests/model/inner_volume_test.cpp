@@ -51,6 +51,91 @@ TEST(InnerVolume, CapacityAndUprightRetainedVolumeOfACylinder) {
   EXPECT_NEAR(v.lowestMouthPoint(Eigen::Matrix3d::Identity()).z(), kH, 1e-15);
 }
 
+TEST(InnerVolume, RaisedBottomShiftsEveryAnswerByTheBottom) {
+  // The same cylinder with its inner bottom raised by b (a stemmed glass): volumes and onsets
+  // are those of the flat one; points and levels move up by b.
+  const double b = 0.08;
+  ContainerModel raised = openCylinder(kR, kH);
+  raised.inner.bottom = b;
+  for (Vec3& p : raised.mouth) p.z() += b;
+  const InnerVolume flat(openCylinder(kR, kH)), high(raised);
+  EXPECT_NEAR(high.capacity(), flat.capacity(), 1e-15);
+  for (double theta : {0.0, 0.3, 0.8, 1.3, 2.0}) {
+    const Eigen::Matrix3d r = tiltX(theta);
+    const double up = (r.transpose() * Vec3::UnitZ()).z() * b;  // a level's shift: u.(b e_z)
+    EXPECT_NEAR(high.retainedVolume(r), flat.retainedVolume(r), 1e-9 * flat.capacity()) << theta;
+    EXPECT_TRUE(high.lowestMouthPoint(r).isApprox(flat.lowestMouthPoint(r) + Vec3(0, 0, b), 1e-12)) << theta;
+    const double held = 0.4 * flat.capacity();
+    EXPECT_NEAR(high.surfaceLevel(held, r), flat.surfaceLevel(held, r) + up, 1e-9) << theta;
+    EXPECT_NEAR(high.headAboveLip(held, r), flat.headAboveLip(held, r), 1e-9) << theta;
+    EXPECT_TRUE(high.centroid(held, r).isApprox(flat.centroid(held, r) + Vec3(0, 0, b), 1e-9)) << theta;
+    EXPECT_NEAR(high.lipWidth(0.01, r), flat.lipWidth(0.01, r), 1e-12) << theta;
+  }
+  EXPECT_NEAR(high.onsetTilt(0.5 * flat.capacity(), Eigen::Matrix3d::Identity(), Vec3::UnitY()),
+              flat.onsetTilt(0.5 * flat.capacity(), Eigen::Matrix3d::Identity(), Vec3::UnitY()), 1e-9);
+  // Mouth points above the raised top count as at the top, not at the flat one's.
+  ContainerModel lid = raised;
+  for (Vec3& p : lid.mouth) p.z() += 0.02;
+  EXPECT_NEAR(InnerVolume(lid).mouth().front().z(), b + kH, 1e-15);
+}
+
+/// A revolved container: inner profile (r, z), its mouth the rim circle of the last point.
+ContainerModel revolvedBody(const std::vector<Eigen::Vector2d>& profile) {
+  ContainerModel c;
+  c.name = "revolved";
+  c.inner.profile = profile;
+  for (const auto& p : profile) c.inner.radius = std::max(c.inner.radius, p.x());
+  c.inner.bottom = profile.front().y();
+  c.inner.height = profile.back().y() - profile.front().y();
+  c.inner.mouth_opening = 2.0 * profile.back().x();
+  for (int i = 0; i < 16; ++i) {
+    const double a = 2.0 * kPi * i / 16;
+    c.mouth.push_back(Vec3(profile.back().x() * std::cos(a), profile.back().x() * std::sin(a), profile.back().y()));
+  }
+  return c;
+}
+
+TEST(InnerVolume, AStraightProfileIsThePrism) {
+  // A profile of constant radius is the open cylinder: the same answers to the grid's accuracy.
+  ContainerModel straight = revolvedBody({{kR, 0.0}, {kR, kH}});
+  const InnerVolume profile(straight), prism(openCylinder(kR, kH));
+  EXPECT_NEAR(profile.capacity(), prism.capacity(), 0.01 * prism.capacity());
+  for (double theta : {0.0, 0.4, 1.0, 1.4}) {
+    const Eigen::Matrix3d r = tiltX(theta);
+    EXPECT_NEAR(profile.retainedVolume(r), prism.retainedVolume(r), 0.015 * prism.capacity()) << theta;
+    EXPECT_LT((profile.centroid(0.3 * prism.capacity(), r) - prism.centroid(0.3 * prism.capacity(), r)).norm(), 1e-3)
+        << theta;
+  }
+}
+
+TEST(InnerVolume, RevolvedProfilesHoldTheirSolidsVolume) {
+  // A bowl (a frustum widening from r = 20 mm at its raised bottom to 50 mm at the rim) and a
+  // bottle (body, shoulder, neck): capacities within 2 % of the solids' volumes.
+  const double r = 0.02, big = 0.05, h = 0.06, b = 0.01;
+  const InnerVolume bowl(revolvedBody({{r, b}, {big, b + h}}));
+  const double frustum = kPi * h / 3.0 * (big * big + big * r + r * r);
+  EXPECT_NEAR(bowl.capacity(), frustum, 0.02 * frustum);
+  EXPECT_NEAR(bowl.retainedVolume(Eigen::Matrix3d::Identity()), bowl.capacity(), 1e-9 * frustum);
+  // Nothing lies below the raised bottom; an almost empty bowl's centroid sits on it.
+  EXPECT_NEAR(bowl.centroid(0.0, Eigen::Matrix3d::Identity()).z(), b, 1e-9);
+
+  const InnerVolume bottle(revolvedBody({{0.03, 0.003}, {0.03, 0.15}, {0.01, 0.18}, {0.01, 0.20}}));
+  const double body = kPi * 0.03 * 0.03 * 0.147, shoulder = kPi * 0.03 / 3.0 * (0.03 * 0.03 + 0.03 * 0.01 + 0.01 * 0.01),
+               neck = kPi * 0.01 * 0.01 * 0.02;
+  EXPECT_NEAR(bottle.capacity(), body + shoulder + neck, 0.02 * (body + shoulder + neck));
+  // Laid on its side the bottle keeps what lies beyond its neck's lowest line, 10 mm off the axis:
+  // the circular segment of its body beyond that line (29 % of the body), and less of the shoulder.
+  const double lying = bottle.retainedVolume(tiltX(0.5 * kPi));
+  const double d = 0.01, big_r = 0.03;
+  const double segment = (big_r * big_r * std::acos(d / big_r) - d * std::sqrt(big_r * big_r - d * d)) / (kPi * big_r * big_r);
+  EXPECT_GT(lying, 0.97 * segment * body);
+  EXPECT_LT(lying, segment * (body + shoulder));
+  // It starts to flow later than the open cylinder of its body holding the same volume.
+  const double held = 0.5 * (body + shoulder);
+  EXPECT_GT(bottle.onsetTilt(held, Eigen::Matrix3d::Identity(), Vec3::UnitY()),
+            InnerVolume(openCylinder(0.03, 0.2)).onsetTilt(held, Eigen::Matrix3d::Identity(), Vec3::UnitY()));
+}
+
 TEST(InnerVolume, TiltedCylinderRetainsPiR2TimesHMinusRTanTheta) {
   const InnerVolume v(openCylinder(kR, kH));
   // While the surface stays above the bottom: tan(theta) <= H / (2 r) = 2.5.

@@ -25,8 +25,13 @@ struct GraspCylinder {
 struct InnerGeometry {
   double radius = 0.0;                 ///< Inner radius of a round body [m]; 0 when footprint is used.
   std::vector<Eigen::Vector2d> footprint; ///< Inner footprint polygon (x, y) [m]; empty for round bodies.
+  double bottom = 0.0;                 ///< z of the inner bottom in the container frame [m] (raised: a stemmed glass).
   double height = 0.0;                 ///< Inner height from the bottom to the mouth [m].
   double mouth_opening = 0.0;          ///< Characteristic opening size of the mouth [m].
+  /// Inner profile (r, z) of a revolved body, bottom to mouth [m]; when given, the inner volume
+  /// at distance r from the axis spans the heights where the profile is at least r wide, and
+  /// radius is the profile's widest (empty for prisms).
+  std::vector<Eigen::Vector2d> profile;
 };
 
 /// One container model.

@@ -4,11 +4,13 @@
 // V_s(theta)), where the free surface of a held volume lies, and the tilt at which flow starts.
 // Used by the flow model of the simulator and by the onset controller of the skills, so both
 // reason from the same geometry. The inner space is a prism (InnerGeometry's round radius or
-// footprint polygon) from z = 0 to z = height, container frame; integrals are numerical over a
+// footprint polygon) from z = bottom to z = bottom + height, container frame, or the solid of a
+// revolved inner profile (InnerGeometry::profile: each column at distance r from the axis spans
+// the heights where the profile is at least r wide); integrals are numerical over a
 // grid of the footprint (each cell a column whose length below a plane is analytic, averaged over
 // the cell's width so volumes vary smoothly with the plane). "Up" in the container frame is
 // u = R^T (0, 0, 1) for the container's world rotation R; a horizontal plane is {p : u.p = level}.
-// Mouth points above the inner height count as at the inner height (holes in a lid).
+// Mouth points above the inner volume's top count as at its top (holes in a lid).
 // See docs/flow_model.md.
 
 #include "decant/core/pose.hpp"
@@ -72,14 +74,16 @@ public:
   Vec3 centroidBelow(double level, const Eigen::Matrix3d& rotation) const;
   /// The inner footprint's area [m^2].
   double footprintArea() const;
-  /// The mouth polygon as used here (z clamped to the inner height), container frame [m].
+  /// The mouth polygon as used here (z clamped to the inner volume's top), container frame [m].
   const std::vector<Vec3>& mouth() const;
 
 private:
   struct Cell {
-    double x, y, area;
+    double x, y, area;  // centroid and covered area of the cell
+    double z0, h;       // its column: z in [z0, z0 + h], container frame
   };
   struct Frame;
+  static double columnOffset(double level, const Frame& f, const Cell& c);
   Frame frame(const Eigen::Matrix3d& rotation) const;
   void levelBounds(const Frame& f, double& lo, double& hi) const;
   void volumeAndArea(double level, const Frame& f, double& volume, double& area) const;
@@ -91,6 +95,8 @@ private:
   double radius_ = 0.0;                     // round bodies
   double cell_size_ = 0.0;
   double height_ = 0.0;
+  double bottom_ = 0.0;                     // z of the inner bottom, container frame (the lowest column's)
+  double capacity_ = 0.0;                   // the columns' total volume
   double area_ = 0.0;
   double mouth_opening_ = 0.0;
   double mouth_area_ = 0.0;
