@@ -125,7 +125,7 @@ void buildShapes(Body& body, const char* shapes_argument) {
     instance.name = source.name;
     instance.shape = source.shape.inflated(body.padding, body.scale);
     instance.origin = source.origin;
-    if (body.scale != 1.0) instance.origin.translation() *= body.scale;
+    instance.origin.translation() = scaledPlacement(source.origin.translation(), body.scale);
     if (body.padding != 0.0 || body.scale != 1.0)  // what FCL is given must meet the bound too
       requireCollidableShape(CollisionShape{source.name, instance.shape, instance.origin},
                              owner + " (padded and scaled)", shapes_argument);

@@ -104,4 +104,8 @@ bool sameShapes(const std::vector<CollisionShape>& a, const std::vector<Collisio
   return true;
 }
 
+Vec3 scaledPlacement(const Vec3& position, double scale) {
+  return Vec3(position.x(), position.y(), position.z() * scale);
+}
+
 }  // namespace decant

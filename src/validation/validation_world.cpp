@@ -201,7 +201,7 @@ struct ValidationWorld::Impl {
       entry->body = &body;
       entry->name = s.name;
       entry->origin = s.origin;
-      entry->origin.translation() *= scale;  // the object scales about its own frame
+      entry->origin.translation() = scaledPlacement(s.origin.translation(), scale);
       const Shape inflated = s.shape.inflated(padding, scale);
       if (padding != 0.0 || scale != 1.0)  // what Bullet is given must meet the bound too
         requireCollidableShape(CollisionShape{s.name, inflated, entry->origin}, owner + " (padded and scaled)", argument);

@@ -213,6 +213,30 @@ TEST(ValidationWorld, DistanceReportsTheClosestPair) {
   EXPECT_EQ(world.check(request).min_distance, std::numeric_limits<double>::infinity());
 }
 
+TEST(ValidationWorld, ScalingAContainerGrowsAnOffAxisPartInPlaceInBothWorlds) {
+  // A mug-like object: a body on its axis and a grip cylinder (a handle) 80 mm behind it, the
+  // handle 5 mm from the slider's cube. Scaled by 1.2 (a planning margin) the handle grows in place
+  // (radius 10 -> 12 mm: 3 mm left); scaling its position about the object frame as well would
+  // have moved it 16 mm into the cube.
+  const std::vector<CollisionShape> mug{
+      {"body", Shape::cylinder(0.03, 0.10), at(0.0, 0, 0.05)},
+      {"handle", Shape::cylinder(0.01, 0.06), at(-0.08, 0, 0.05)}};
+  const Pose frame = at(0.195, 0, -0.05);  // the handle's axis at x = 0.115; the cube's face at 0.1
+  ValidationWorld bullet(test::sliderRobot({named("cube", Shape::box(kCube, kCube, kCube))}));
+  CollisionWorld fcl(test::sliderRobot({named("cube", Shape::box(kCube, kCube, kCube))}));
+  for (CollisionScene* world : {static_cast<CollisionScene*>(&bullet), static_cast<CollisionScene*>(&fcl)}) {
+    world->addObject("mug", mug, frame, 0.0, 1.2);
+    world->setState(q1(0.0));
+    CollisionRequest request;
+    request.distance = true;
+    const CollisionResult result = world->check(request);
+    EXPECT_FALSE(result.in_collision);
+    EXPECT_NEAR(result.min_distance, 0.003, kDepthTolerance);
+  }
+  // Heights scale about the object's base, so a scaled container still stands where it stood.
+  EXPECT_TRUE(scaledPlacement(Vec3(-0.08, 0.02, 0.05), 1.2).isApprox(Vec3(-0.08, 0.02, 0.06), 1e-15));
+}
+
 TEST(ValidationWorld, AllowedPairsAndRequestFlagsAreSkipped) {
   ValidationWorld world(test::sliderRobot({named("cube", Shape::box(kCube, kCube, kCube))}));
   world.addObject("block", {named("cube", Shape::box(kCube, kCube, kCube))}, at(0.15, 0, 0));

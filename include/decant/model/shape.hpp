@@ -54,6 +54,12 @@ struct CollisionShape {
   Pose origin = Pose::Identity();///< Pose of the shape in the owner's frame.
 };
 
+/// Where a shape placed at `position` in its owner's frame sits when its owner is scaled by `scale`
+/// (a planning margin): heights scale about the owner's base plane z = 0, so a container scaled on
+/// the table still stands on it, and the horizontal position stays, so a part far off the axis (a
+/// handle, a spout) grows in place rather than moving away from the body.
+Vec3 scaledPlacement(const Vec3& position, double scale);
+
 /// True when both lists hold the same shapes (names, types, sizes and origins, exactly) in the same order.
 bool sameShapes(const std::vector<CollisionShape>& a, const std::vector<CollisionShape>& b);
 
