@@ -22,6 +22,10 @@ const ParameterTable<PourParameters>& pourParameterTable() {
           namedParameter("max_extra_raise", closedRange(0, 0.5), &P::max_extra_raise),
           namedParameter("extra_raise_step", leftOpenRange(0, 0.5), &P::extra_raise_step),
           namedParameter("extra_raise_penalty", closedRange(0, 1000), &P::extra_raise_penalty),
+          namedParameter("stream_width_share", closedRange(0, 1), &P::stream_width_share),
+          namedParameter("min_stream_width", closedRange(0, 0.5), &P::min_stream_width),
+          namedParameter("stream_exit_speed", closedRange(0, 10), &P::stream_exit_speed),
+          namedParameter("landing_margin", closedRange(0, 0.5), &P::landing_margin),
       },
       &P::stack);
   return table;

@@ -25,6 +25,7 @@ constexpr const char* kCollisionPrepour = "collision prepour";
 constexpr const char* kLoweringJump = "lowering joint jump";
 constexpr const char* kCollisionPour = "collision pour";
 constexpr const char* kCollisionLowering = "collision lowering";
+constexpr const char* kStreamOutside = "stream lands outside the receiver";
 /// A true-size copy of the receiver in the planning world while the problem lives.
 constexpr const char* kReceiverTrue = "receiver_true";
 
@@ -37,7 +38,21 @@ Vec3 vertexCentroid(const std::vector<Vec3>& polygon) {
 
 }  // namespace
 
-MouthLocation mouthLocation(const std::vector<Vec3>& mouth, double angle) {
+Eigen::Vector2d bodyAxis(const ContainerModel& container) {
+  const std::vector<Eigen::Vector2d>& footprint = container.inner.footprint;
+  if (footprint.size() < 3) return Eigen::Vector2d::Zero();
+  // Area centroid of the footprint polygon (shoelace).
+  double twice_area = 0.0;
+  Eigen::Vector2d moment = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0, j = footprint.size() - 1; i < footprint.size(); j = i++) {
+    const double cross = footprint[j].x() * footprint[i].y() - footprint[i].x() * footprint[j].y();
+    twice_area += cross;
+    moment += cross * (footprint[j] + footprint[i]);
+  }
+  return std::abs(twice_area) > 1e-15 ? Eigen::Vector2d(moment / (3.0 * twice_area)) : Eigen::Vector2d::Zero();
+}
+
+MouthLocation mouthLocation(const std::vector<Vec3>& mouth, double angle, const std::optional<Eigen::Vector2d>& axis) {
   require(mouth.size() >= 3, "mouth", "needs at least 3 points");
   require(std::isfinite(angle), "angle", "is not finite");
   const Vec3 centre = vertexCentroid(mouth);
@@ -62,9 +77,12 @@ MouthLocation mouthLocation(const std::vector<Vec3>& mouth, double angle) {
   }
   MouthLocation location;
   location.point = best_t > 0.0 ? best : centre;
-  // Seed 001 §7.2.2: z the polygon normal (container z), y from the centre to the point, x = y cross z.
+  // Seed 001 §7.2.2: z the polygon normal (container z), y from the centre (or the body's axis) to
+  // the point, x = y cross z.
   const Vec3 z = Vec3::UnitZ();
-  Vec3 y = orthogonalPart(location.point - centre, z);
+  const Vec3 from = axis ? Vec3(axis->x(), axis->y(), centre.z()) : centre;
+  Vec3 y = orthogonalPart(location.point - from, z);
+  if (y.norm() <= 1e-12) y = orthogonalPart(location.point - centre, z);
   y = y.norm() > 1e-12 ? Vec3(y.normalized()) : Vec3(d.x(), d.y(), 0.0);
   location.frame.col(0) = y.cross(z);
   location.frame.col(1) = y;
@@ -118,6 +136,37 @@ PourProblem::PourProblem(PlannerContext& context, const PourRequest& request)
   require(forward_.norm() > 1e-6, "request.situation.base_pose", "the robot's forward axis is vertical");
   forward_.normalize();
   context.world().addObject(kReceiverTrue, s.receiver.collision, s.receiver_pose);
+  require(parameters.stream_width_share >= 0.0 && parameters.min_stream_width >= 0.0 &&
+              parameters.stream_exit_speed >= 0.0 && parameters.landing_margin >= 0.0,
+          "request.parameters.stream_width_share", "the stream's width, speed and margin must be >= 0");
+  for (const Vec3& m : s.receiver.mouth) {
+    const Vec3 w = s.receiver_pose * m;
+    receiver_mouth_.emplace_back(w.x(), w.y());
+    receiver_mouth_z_ += w.z() / static_cast<double>(s.receiver.mouth.size());
+  }
+  landing_radius_ = 0.5 * std::max(parameters.min_stream_width,
+                                   parameters.stream_width_share * s.source.inner.mouth_opening) +
+                    parameters.landing_margin;
+}
+
+bool PourProblem::streamLandsInside(const Vec3& lip, const Eigen::Vector2d& towards) const {
+  const double drop = std::max(0.0, lip.z() - receiver_mouth_z_);
+  const Eigen::Vector2d landing =
+      lip.head<2>() + parameters_.stream_exit_speed * std::sqrt(2.0 * drop / kGravity) * towards;
+  // Inside the polygon (crossings) and at least the radius from every edge.
+  bool inside = false;
+  const std::size_t n = receiver_mouth_.size();
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const Eigen::Vector2d& a = receiver_mouth_[i];
+    const Eigen::Vector2d& b = receiver_mouth_[j];
+    if ((a.y() > landing.y()) != (b.y() > landing.y()) &&
+        landing.x() < (b.x() - a.x()) * (landing.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+    const Eigen::Vector2d edge = b - a;
+    const double t = std::clamp((landing - a).dot(edge) / std::max(edge.squaredNorm(), 1e-18), 0.0, 1.0);
+    if ((landing - (a + t * edge)).norm() < landing_radius_) return false;
+  }
+  return inside;
 }
 
 PourProblem::~PourProblem() { context_.world().removeObject(kReceiverTrue); }
@@ -129,7 +178,7 @@ Evaluation PourProblem::evaluateInto(const Eigen::VectorXd& p, PourPlan* plan) c
   const Situation& s = context_.situation();
 
   // x_pe on the source's mouth edge, in the source frame.
-  const MouthLocation edge = mouthLocation(s.source.mouth, p[0]);
+  const MouthLocation edge = mouthLocation(s.source.mouth, p[0], bodyAxis(s.source));
   Pose source_edge = Pose::Identity();
   source_edge.linear() = edge.frame;
   source_edge.translation() = edge.point;
@@ -146,6 +195,10 @@ Evaluation PourProblem::evaluateInto(const Eigen::VectorXd& p, PourPlan* plan) c
   // (1) The receiver's tipping axis within the window around the robot's forward axis.
   const double forward_angle = std::abs(signedAngle(forward_, frame.linear().col(0), Vec3::UnitZ()));
   if (forward_angle > k.max_forward_angle) return Evaluation::invalid(kForward);
+  // The stream is thrown from the lip towards the receiver's inside: against the frame's y axis.
+  Eigen::Vector2d towards = -frame.linear().col(1).head<2>();
+  towards = towards.norm() > 1e-9 ? Eigen::Vector2d(towards.normalized()) : Eigen::Vector2d::UnitX();
+  if (!streamLandsInside(frame.translation(), towards)) return Evaluation::invalid(kStreamOutside);
   // The initial pouring rotation about x turns the source's top towards -y, into the receiver.
   frame.linear() = frame.linear() * rotationAbout(Vec3::UnitX(), s.source.initial_pouring_angle);
 
@@ -189,6 +242,10 @@ Evaluation PourProblem::evaluateInto(const Eigen::VectorXd& p, PourPlan* plan) c
     if (!segmentValid(context_, pre.q, at.q, s.gripper_opening, inflated_receiver)) {
       failure = kCollisionLowering;
       continue;
+    }
+    if (extra > 0.0 && !streamLandsInside(frame.translation() + extra * Vec3::UnitZ(), towards)) {
+      failure = kStreamOutside;  // a higher lip throws the stream further
+      break;
     }
     score -= k.extra_raise_penalty * extra;
     frame.translation().z() += extra;

@@ -46,6 +46,28 @@ TEST(MouthLocation, CircleFramePointsOutwardWithTheTippingAxisAlongTheEdge) {
   EXPECT_NEAR(at.frame.determinant(), 1.0, 1e-12);
 }
 
+TEST(MouthLocation, AnOffAxisSpoutTipsOutwardsFromTheBodyAtEveryAngle) {
+  // A pourer's spout: a 10 mm circle 40 mm off the body's axis along +x. Seen from the spout's own
+  // centre half its points face the body; from the body's axis every point tips outwards (+x).
+  std::vector<Vec3> spout;
+  for (int i = 0; i < 12; ++i) {
+    const double a = 2.0 * kPi * i / 12.0;
+    spout.emplace_back(0.04 + 0.005 * std::cos(a), 0.005 * std::sin(a), 0.2);
+  }
+  for (double angle = -kPi; angle < kPi; angle += kPi / 8) {
+    const MouthLocation at = mouthLocation(spout, angle, Eigen::Vector2d::Zero());
+    EXPECT_GT(at.frame.col(1).x(), 0.99) << angle;  // outwards: within 8 deg of +x
+    EXPECT_NEAR(at.frame.determinant(), 1.0, 1e-12);
+    EXPECT_NEAR((at.point - Vec3(0.04, 0, 0.2)).norm(), 0.005, 2e-4) << angle;  // on the spout
+  }
+  // The body's axis is its footprint's centroid; the origin for a round body.
+  ContainerModel carton;
+  carton.inner.footprint = {{0.0, 0.0}, {0.07, 0.0}, {0.07, 0.07}, {0.0, 0.07}};
+  EXPECT_TRUE(bodyAxis(carton).isApprox(Eigen::Vector2d(0.035, 0.035), 1e-12));
+  carton.inner.footprint.clear();
+  EXPECT_TRUE(bodyAxis(carton).isZero());
+}
+
 class PourPlannerScenes : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PourPlannerScenes, PlansAValidatedPouringLocation) {
@@ -78,9 +100,59 @@ TEST_P(PourPlannerScenes, PlansAValidatedPouringLocation) {
   EXPECT_NEAR(std::acos(top.z()), setup.situation.source.initial_pouring_angle, 1e-9);
   const Vec3 to_centre = setup.situation.receiver_pose.translation() - lip;
   EXPECT_GT(top.head<2>().dot(to_centre.head<2>()), 0.0);
+  // The stream, thrown from the lip towards the receiver's inside, lands with its footprint inside
+  // the receiver's mouth (a round mouth here: within its radius less the footprint's).
+  const PourParameters& k = request.parameters;
+  const Situation& s = setup.situation;
+  const double mouth_z = (s.receiver_pose * s.receiver.mouth.front()).z();
+  const Vec3 centre = s.receiver_pose * s.receiver.mouthCentre();
+  Eigen::Vector2d towards = -plan.pour_frame.linear().col(1).head<2>();
+  towards.normalize();
+  const Eigen::Vector2d landing =
+      lip.head<2>() + k.stream_exit_speed * std::sqrt(2.0 * (lip.z() - mouth_z) / kGravity) * towards;
+  double mouth_radius = 1e9;  // of the polygon's vertices about its centre: its inscribed circle is smaller
+  for (const Vec3& m : s.receiver.mouth) mouth_radius = std::min(mouth_radius, (s.receiver_pose * m - centre).head<2>().norm());
+  const double footprint = 0.5 * std::max(k.min_stream_width, k.stream_width_share * s.source.inner.mouth_opening);
+  EXPECT_LE((landing - centre.head<2>()).norm() + footprint + k.landing_margin, mouth_radius + 1e-9);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, PourPlannerScenes, ::testing::Values("iiwa14_default", "pr2_left_default"));
+
+TEST(PourPlanner, AStreamWiderThanTheReceiversMouthIsNotPouredIntoIt) {
+  // The scene's receiver replaced by a narrow jar (40 mm mouth, 170 mm tall): the source's stream
+  // (half its 72 mm opening) cannot land inside it anywhere, so no location is valid and the
+  // report says why.
+  const SceneSetup setup("iiwa14_default");
+  Situation held = heldSituation(setup);
+  ContainerModel& jar = held.receiver;
+  jar.name = "jar_narrow";
+  jar.collision = {{"body", Shape::cylinder(0.024, 0.17), Pose(Eigen::Translation3d(0, 0, 0.085))}};
+  jar.bounding_box = boundingBox(jar.collision);
+  jar.mouth.clear();
+  for (int i = 0; i < 16; ++i)
+    jar.mouth.emplace_back(0.02 * std::cos(kPi * i / 8), 0.02 * std::sin(kPi * i / 8), 0.17);
+  jar.inner = InnerGeometry{};
+  jar.inner.radius = 0.02;
+  jar.inner.height = 0.165;
+  jar.inner.bottom = 0.005;
+  jar.inner.mouth_opening = 0.04;
+  PlannerContext context(setup.model);
+  context.setSituation(held);
+  PourRequest request;
+  request.stack.seed = 3;
+  const PourPlan plan = planInContext<PourPlanner>(context, request);
+  EXPECT_FALSE(plan.ok());
+  const auto& reasons = plan.report.statistics.invalid_reasons;
+  ASSERT_TRUE(reasons.count("stream lands outside the receiver")) << plan.report.message;
+  // With a thin stream (a bottle's neck) the same jar is a valid target, aimed near its edge so
+  // that the stream's throw carries it to the middle.
+  held.source.inner.mouth_opening = 0.012;
+  context.setSituation(held);
+  const PourPlan thin = planInContext<PourPlanner>(context, request);
+  std::string why;
+  for (const auto& [reason, count] : thin.report.statistics.invalid_reasons) why += reason + ": " + std::to_string(count) + "; ";
+  EXPECT_TRUE(thin.ok()) << why;
+}
 
 TEST(PourPlanner, NothingHeldIsMisuse) {
   const SceneSetup setup("iiwa14_default");

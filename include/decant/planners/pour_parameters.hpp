@@ -28,6 +28,14 @@ struct PourParameters {
   double max_extra_raise = 0.08;         ///< Ours: the pour pose may rise this much more when the source would touch the receiver [m].
   double extra_raise_step = 0.02;        ///< Ours: in steps of this [m].
   double extra_raise_penalty = 2.0;      ///< Ours: score penalty per metre of extra raise.
+  /// Ours: the stream's footprint where it lands, as a share of the source's mouth opening (the
+  /// simulator's default form; a wide mouth pours a wide stream) ...
+  double stream_width_share = 0.5;
+  double min_stream_width = 0.005;       ///< Ours: ... and at least this wide [m] (a thin jet).
+  /// Ours: the stream's horizontal speed off the lip [m/s]: Torricelli's sqrt(2 g h) at a 5 mm head
+  /// over the lip; it carries the landing point sqrt(2 drop / g) times this towards the receiver's far side.
+  double stream_exit_speed = 0.3;
+  double landing_margin = 0.005;         ///< Ours: the landing footprint kept this far inside the receiver's mouth [m].
   /// Stack constants: 1000 evaluations, sigma0 0.5 pi, init guess (5, [200, 1000]), db (5, 1000)
   /// (REFERENCE §1); ours: the tolerances, the 0.25 situation radius of warm starts and the
   /// patience of 60 evaluations.

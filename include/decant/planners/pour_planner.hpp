@@ -9,7 +9,12 @@
 // gripper's approach axis, and the pre-pour state valid with the source held. Ours beyond the
 // seed: the pouring state must be reachable from the pre-pour state and collision-free along the
 // way down; where the source's body (a bottle's shoulder) would touch the receiver, the pouring
-// location rises in steps of extra_raise_step up to max_extra_raise, at a score penalty.
+// location rises in steps of extra_raise_step up to max_extra_raise, at a score penalty; and the
+// stream must land inside the receiver's mouth: a disc of the stream's width (stream_width_share
+// of the source's mouth opening, at least min_stream_width) plus landing_margin, about the lip
+// carried towards the receiver's far side by the stream's throw over the drop (stream_exit_speed
+// times the fall time from the lip to the receiver's mouth), so that a narrow receiver is aimed at
+// its middle and a wide stream is not poured into a narrow mouth.
 //
 // Orientation convention (the seed leaves it open): the source's lip frame is turned half a turn
 // about z against the receiver's, so the source's centre-to-lip direction points into the
@@ -29,6 +34,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -63,8 +69,14 @@ struct MouthLocation {
 };
 
 /// The point where the ray from the polygon's centroid at `angle` (about the container z, from x)
-/// leaves the polygon, with its frame.
-MouthLocation mouthLocation(const std::vector<Vec3>& mouth, double angle);
+/// leaves the polygon, with its frame: y from `axis` (container xy; the polygon's centroid when not
+/// given) towards the point. For a spout off the body's axis, `axis` is the body's: every point of
+/// the spout then tips outwards, away from the body, as a pour from a spout must.
+MouthLocation mouthLocation(const std::vector<Vec3>& mouth, double angle,
+                            const std::optional<Eigen::Vector2d>& axis = std::nullopt);
+/// The vertical axis of a container's body (container xy): the centroid of its inner footprint,
+/// the origin for a round body.
+Eigen::Vector2d bodyAxis(const ContainerModel& container);
 
 /// True when `plan` failed and none of its samples got past the orientation checks (the tipping
 /// axis vs the gripper and vs the robot's forward axis), which no pouring height changes: raising
@@ -105,6 +117,13 @@ private:
   Pose tool_in_source_;                  ///< Inverse of situation.source_in_tool.
   Vec3 approach_in_source_;              ///< The gripper's approach axis in the source frame.
   Vec3 forward_;                         ///< The robot's forward axis in the world xy plane.
+  std::vector<Eigen::Vector2d> receiver_mouth_; ///< The receiver's mouth polygon, world xy.
+  double receiver_mouth_z_ = 0.0;        ///< Mean world height of the receiver's mouth [m].
+  double landing_radius_ = 0.0;          ///< Half the stream's width plus the landing margin [m].
+
+  /// True when the stream poured from the lip at `lip` (world), thrown horizontally along
+  /// `towards` (unit, world xy), lands with its footprint inside the receiver's mouth.
+  bool streamLandsInside(const Vec3& lip, const Eigen::Vector2d& towards) const;
 };
 
 /// Plans a pouring location (seed 001 §7.2.2) with the containers scaled by margin_factor, and
