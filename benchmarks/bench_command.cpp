@@ -18,6 +18,13 @@ void addRobotOption(CLI::App& command, std::string& robot, const std::string& de
   command.add_option("--robot", robot, description + " (default " + robot + ")")->type_name("NAME");
 }
 
+void addModelsOption(CLI::App& command, std::string& models) {
+  command.add_option("--models", models,
+                     "a folder of container YAMLs (DIR/containers when it exists; `decant models generate` writes one) "
+                     "used instead of the shipped containers; robots, materials and scenes stay the shipped ones")
+      ->type_name("DIR");
+}
+
 void addCountOption(CLI::App& command, const std::string& name, const std::string& value, std::optional<long>& count,
                     const std::string& description, long standard, std::optional<long> quick) {
   const std::string defaults =

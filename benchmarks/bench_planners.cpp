@@ -140,6 +140,7 @@ CLI::App* addPlannersBench(CLI::App& bench, PlannersBenchSettings& settings) {
   CLI::App* planners = bench.add_subcommand(
       "planners", "valid rate, time and evaluations of every planner on random situations, cold and warm");
   addRobotOption(*planners, settings.robot, "a shipped robot; its default scene is the base situation");
+  addModelsOption(*planners, settings.models);
   addCountOption(*planners, "--situations", "N", settings.situations, "random situations, a tenth of them infeasible",
                  kDefaultSituations, kQuickSituations);
   addSeedOption(*planners, settings.seed, "seeds the situations and the planners");
@@ -159,7 +160,7 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
     const auto model = std::make_shared<KinematicModel>(library.robot(scene.robot));
     PlannerContext context(model);
     GraspPlanner grasp_planner(context);
-    SituationGenerator generator(library, scene, *model, seed);
+    SituationGenerator generator(library, scene, *model, seed, benchContainers(library, settings.models));
     const auto infeasible = [](long i) { return i % kInfeasibleEvery == kInfeasibleEvery - 1; };
 
     // Grasp situations.
@@ -258,8 +259,7 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
 
     // Spreading over each receiver's surface polygon (no search; reported for completeness).
     Json spreading;
-    for (const ContainerModel& c : library.allContainers()) {
-      if (c.role != ContainerRole::Receiver) continue;
+    for (const ContainerModel& c : generator.receivers()) {
       SpreadingRequest request;
       for (const Vec3& p : c.mouth) request.polygon.emplace_back(p.x(), p.y());
       const SpreadingPlan plan = SpreadingPlanner().solve(request);
@@ -288,9 +288,15 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
     json.set("infeasible_fraction", double(infeasible_count) / double(count));
     json.set("planners", json_rows);
     std::string excluded;
-    for (const std::string& name : generator.excluded()) excluded += (excluded.empty() ? "" : ",") + name;
+    for (const Exclusion& e : generator.excluded()) excluded += (excluded.empty() ? "" : ",") + e.name;
     json.set("excluded_sources", excluded);
     json.set("spreading_covered_fraction", spreading);
+    json.set("models", settings.models.empty() ? library.directory() + "/containers" : settings.models);
+    std::map<std::string, long> feasible_scenes;
+    for (const std::vector<Labelled>* set : {&grasps, &pours, &paths})
+      for (const Labelled& l : *set)
+        if (l.feasible) ++feasible_scenes[l.situation.source.name], ++feasible_scenes[l.situation.receiver.name];
+    json.set("containers", containerUsage(generator, feasible_scenes));
     if (!settings.json.empty()) writeJsonFile(settings.json, json);
     out << json.dump() << '\n';
     return 0;

@@ -4,9 +4,11 @@
 //
 // Scenes (per robot, on its default scene's table; every draw from one seeded stream, all drawn
 // before anything runs; success_scenes.hpp):
-// - sources: every graspable source of models/ (a cylinder within the gripper's range and a level
-//   grasp that keeps the seed's mouth margin above the fingers; SituationGenerator); trial i uses
-//   source i mod (number of sources);
+// - sources: every graspable source of models/ or of --models DIR (a cylinder within the gripper's
+//   range and a level grasp that keeps the seed's mouth margin above the fingers;
+//   SituationGenerator; the others are listed in the JSON with why, and a run with none refuses
+//   naming each); the feasible scenes take the sources in turn, and so do the infeasible ones, so
+//   every source is in feasible scenes;
 // - receivers: every receiver, uniform; those shallower than kMinReceiverDepth (the plate, the
 //   bread) are spread onto (seed 001 §5.4), the others poured into;
 // - poses: source and receiver each uniform over the table top (kept edge_margin inside its edge)
@@ -184,9 +186,8 @@ void addTrace(std::map<std::string, StateRow>& rows, std::vector<std::string>& o
 double tolerance(double target) { return std::max(kToleranceMass, kToleranceShare * target); }
 
 /// Draws every scene of the run (the distribution at the top of this file).
-std::vector<Scene> drawScenes(const ModelLibrary& library, const SceneModel& scene, const KinematicModel& model,
-                              std::uint64_t seed, long trials, bool oracle) {
-  SituationGenerator generator(library, scene, model, seed);
+std::vector<Scene> drawScenes(const ModelLibrary& library, SituationGenerator& generator, const SceneModel& scene,
+                              const KinematicModel& model, std::uint64_t seed, long trials, bool oracle) {
   SuccessScenes placer(library, scene, model, generator);
   RandomStream& random = generator.random();
   RandomStream truths = RandomStream(seed).child(0x7275746855ULL);  // the truth's own stream
@@ -194,8 +195,13 @@ std::vector<Scene> drawScenes(const ModelLibrary& library, const SceneModel& sce
   const std::vector<ContainerModel>& receivers = generator.receivers();
   const std::vector<std::string>& classes = infeasibleClasses();
   std::vector<Scene> scenes;
+  std::size_t feasible_drawn = 0, infeasible_drawn = 0;
   for (long i = 0; i < trials; ++i) {
-    const ContainerModel& source = sources[static_cast<std::size_t>(i) % sources.size()];
+    // The feasible scenes take the sources in turn, and so do the infeasible ones, each on a count
+    // of its own: every source is in feasible scenes whatever the number of sources.
+    const bool feasible = i % kInfeasibleEvery != kInfeasibleEvery - 1;
+    const std::size_t turn = feasible ? feasible_drawn++ : infeasible_drawn++;
+    const ContainerModel& source = sources[turn % sources.size()];
     const ContainerModel& receiver = receivers[random.uniformIndex(receivers.size())];
     Scene sc;
     sc.told = placer.draw(source, receiver, random);
@@ -207,7 +213,7 @@ std::vector<Scene> drawScenes(const ModelLibrary& library, const SceneModel& sce
     const double receiver_capacity = InnerVolume(receiver).capacity() * sc.material.bulk_density;
     sc.fill = random.uniform(kFillLow, kFillHigh) * source_capacity;
     sc.target = std::min(random.uniform(kTargetLow, kTargetHigh) * receiver_capacity, kTargetOfFill * sc.fill);
-    sc.feasible = i % kInfeasibleEvery != kInfeasibleEvery - 1;
+    sc.feasible = feasible;
     if (!sc.feasible) {
       sc.infeasible_class = classes[static_cast<std::size_t>(i / kInfeasibleEvery) % classes.size()];
       placer.makeInfeasible(sc.told, sc.infeasible_class);
@@ -315,6 +321,7 @@ CLI::App* addSuccessBench(CLI::App& bench, SuccessBenchSettings& settings) {
   CLI::App* success = bench.add_subcommand(
       "success", "the whole pouring procedure on random simulated scenes, judged from the simulator's truth (seed 001 Table 3)");
   addRobotOption(*success, settings.robot, "a shipped robot; its default scene's table is the base scene");
+  addModelsOption(*success, settings.models);
   addCountOption(*success, "--trials", "N", settings.trials, "random scenes, a tenth of them infeasible", kDefaultTrials,
                  kQuickTrials);
   success->add_option("--episodes", settings.episodes, "passes over the same scenes, the experience store and its poison kept (default " +
@@ -345,7 +352,8 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   const SceneModel scene = library.scene(robot_name + "_default");
   const auto model = std::make_shared<KinematicModel>(library.robot(scene.robot));
   PlannerContext context(model);
-  const std::vector<Scene> scenes = drawScenes(library, scene, *model, seed, trials, settings.oracle);
+  SituationGenerator generator(library, scene, *model, seed, benchContainers(library, settings.models));
+  const std::vector<Scene> scenes = drawScenes(library, generator, scene, *model, seed, trials, settings.oracle);
 
   // The experience store: a real SQLite file, kept across episodes.
   const std::filesystem::path store_path = std::filesystem::temp_directory_path() /
@@ -527,6 +535,11 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   json.set("by_material", tallies(by_material));
   json.set("by_receiver", tallies(by_receiver));
   json.set("regrasps", regrasps);
+  json.set("models", settings.models.empty() ? library.directory() + "/containers" : settings.models);
+  std::map<std::string, long> feasible_scenes;
+  for (std::size_t i : run)
+    if (scenes[i].feasible) ++feasible_scenes[scenes[i].told.source.name], ++feasible_scenes[scenes[i].told.receiver.name];
+  json.set("containers", containerUsage(generator, feasible_scenes));
   std::vector<Json> states;
   std::vector<std::vector<std::string>> table;
   for (const std::string& name : row_order) {

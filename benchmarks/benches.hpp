@@ -87,6 +87,7 @@ struct PlannersBenchSettings {
   std::string robot = "iiwa14";      ///< --robot NAME.
   std::optional<long> situations;    ///< --situations N: random situations.
   std::uint64_t seed = 1;            ///< --seed S.
+  std::string models;                ///< --models DIR: the containers (empty: the shipped ones).
   bool quick = false;                ///< --quick.
   bool verbose = false;              ///< --verbose: every failure on a feasible situation.
   std::string json;                  ///< --json FILE (empty: none).
@@ -115,6 +116,7 @@ struct SuccessBenchSettings {
   long episodes = 2;                 ///< --episodes E: passes over the same scenes, the store kept.
   std::uint64_t seed = 1;            ///< --seed S.
   std::optional<std::uint64_t> only; ///< --only I: trial I alone.
+  std::string models;                ///< --models DIR: the containers (empty: the shipped ones).
   bool oracle = false;               ///< --oracle: the robot is told the simulator's truth.
   bool quick = false;                ///< --quick.
   bool verbose = false;              ///< --verbose: explain every failure.
@@ -173,6 +175,8 @@ void addSeedOption(CLI::App& command, std::uint64_t& seed, const std::string& de
 /// Declares `--robot NAME` (a shipped robot) on a benchmark's subcommand, bound to `robot` (its
 /// default shown in the help).
 void addRobotOption(CLI::App& command, std::string& robot, const std::string& description);
+/// Adds --models DIR: a folder of container YAMLs (or a models directory) used instead of the shipped containers.
+void addModelsOption(CLI::App& command, std::string& models);
 /// Declares a count option `NAME VALUE` (an integer > 0) on a benchmark's subcommand, bound to
 /// `count`; the help gives its default and, when --quick changes it, --quick's.
 void addCountOption(CLI::App& command, const std::string& name, const std::string& value, std::optional<long>& count,

@@ -4,6 +4,8 @@
 // and bench_success.cpp): graspable sources, receivers, positions and yaws on the table, the
 // start state free, with the helpers that make a situation infeasible by construction.
 
+#include "bench_common.hpp"
+
 #include "decant/core/error.hpp"
 #include "decant/core/random.hpp"
 #include "decant/core/units.hpp"
@@ -17,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,21 +42,39 @@ struct Labelled {
   bool feasible = true;
 };
 
+/// A container the generator cannot use, and why.
+struct Exclusion {
+  std::string name;   ///< The container.
+  std::string reason; ///< Why it is left out.
+};
+
 /// Draws the situations of the distribution described at the top of this file.
 class SituationGenerator {
 public:
-  /// A generator around `scene` for the robot of `model`, seeded.
+  /// A generator around `scene` for the robot of `model`, seeded, over `containers` (every
+  /// container of `library` when empty). Throws InvalidArgument("models") when no source is usable,
+  /// naming every source and why it was left out, or when there is no receiver.
   SituationGenerator(const ModelLibrary& library, const SceneModel& scene, const KinematicModel& model,
-                     std::uint64_t seed)
+                     std::uint64_t seed, std::vector<ContainerModel> containers = {})
       : library_(library), scene_(scene), model_(model), random_(seed),
         base_(situationFromScene(scene, library, model)), probe_(std::make_shared<KinematicModel>(model)),
         table_top_(scene.table.pose.translation().z() + 0.5 * scene.table.shapes.front().shape.size.z()) {
-    for (const ContainerModel& c : library.allContainers()) {
-      if (c.role == ContainerRole::Receiver) receivers_.push_back(c);
-      else if (graspable(c)) sources_.push_back(c);
-      else excluded_.push_back(c.name);
+    if (containers.empty()) containers = library.allContainers();
+    for (const ContainerModel& c : containers) {
+      if (c.role == ContainerRole::Receiver) {
+        receivers_.push_back(c);
+      } else if (std::string why = unusable(c); why.empty()) {
+        sources_.push_back(c);
+      } else {
+        excluded_.push_back({c.name, why});
+      }
     }
-    require(!sources_.empty() && !receivers_.empty(), "models", "need graspable sources and receivers");
+    if (sources_.empty()) {
+      std::string reasons;
+      for (const Exclusion& e : excluded_) reasons += (reasons.empty() ? "" : "; ") + e.name + ": " + e.reason;
+      throw InvalidArgument("models", "no source container is usable (" + (reasons.empty() ? "none given" : reasons) + ")");
+    }
+    require(!receivers_.empty(), "models", "no receiver container among the models");
   }
 
   /// Keeps only the named sources (in that order) and receivers; throws InvalidArgument
@@ -83,8 +104,9 @@ public:
     throw Error("bench: could not place the containers apart");
   }
 
-  /// Sources left out: too wide for the gripper, or too short to keep the seed's mouth margin above the fingers.
-  const std::vector<std::string>& excluded() const { return excluded_; }
+  /// Sources left out, with why: no graspable part, too wide for the gripper, or too short to keep
+  /// the seed's mouth margin above the fingers.
+  const std::vector<Exclusion>& excluded() const { return excluded_; }
 
   /// A free-standing situation (source on the table), the source redrawn with every attempt.
   Situation draw() {
@@ -193,11 +215,15 @@ private:
     return s;
   }
 
-  /// Geometry only, before any planner runs: the cylinder fits the gripper and the lowest level grasp
-  /// keeps the margin between fingers and mouth (seed 001 §7.2.1 (4)).
-  bool graspable(const ContainerModel& c) {
+  /// Geometry only, before any planner runs: why `c` cannot be grasped ("" when it can): the
+  /// cylinder must fit the gripper and some level grasp keep the margin between fingers and mouth
+  /// (seed 001 §7.2.1 (4)).
+  std::string unusable(const ContainerModel& c) {
     const GraspParameters k;
-    if (!c.graspable || c.graspable->width > k.max_width) return false;
+    if (!c.graspable) return "no graspable part";
+    if (c.graspable->width > k.max_width)
+      return "graspable width " + fixed(c.graspable->width, 3) + " m exceeds the grasp planner's max_width " +
+             fixed(k.max_width, 3) + " m";
     GraspRequest request;
     request.situation = base_;
     request.situation.source = c;
@@ -207,9 +233,10 @@ private:
     // Some level grasp height must keep both the mouth margin and the fingers above the base.
     for (double ratio = box.lower[2]; ratio <= box.upper[2]; ratio += 0.01) {
       const GraspGeometry g = problem.geometry(Eigen::Vector3d(0.0, 0.0, ratio));
-      if (g.margin >= k.min_margin && g.base_clearance >= k.min_base_clearance) return true;
+      if (g.margin >= k.min_margin && g.base_clearance >= k.min_base_clearance) return "";
     }
-    return false;
+    return "no level grasp keeps min_margin " + fixed(k.min_margin, 3) +
+           " m between the fingers and the mouth with the fingers above the base (shorter than the fingers' depth)";
   }
 
   Pose place(const Pose& around, double spread) {
@@ -227,8 +254,39 @@ private:
   PlannerContext probe_;    ///< The generator's own context for geometric checks.
   double table_top_ = 0.0;  ///< [m], world z of the table's top face.
   std::vector<ContainerModel> sources_, receivers_;
-  std::vector<std::string> excluded_;
+  std::vector<Exclusion> excluded_;
 };
 
+
+/// The containers a bench run uses: `--models DIR`'s folder when given, else every shipped one.
+inline std::vector<ContainerModel> benchContainers(const ModelLibrary& library, const std::string& models) {
+  return models.empty() ? library.allContainers() : loadContainerFolder(models);
+}
+
+/// The `containers` key of a bench's JSON: every source and receiver the generator uses, with its
+/// role and the feasible scenes it was in (`feasible_scenes`, by name), then the excluded sources
+/// with `excluded` set to why.
+inline std::vector<Json> containerUsage(const SituationGenerator& generator, const std::map<std::string, long>& feasible_scenes) {
+  std::vector<Json> out;
+  const auto add = [&](const ContainerModel& c) {
+    Json row;
+    row.set("name", c.name);
+    row.set("role", c.role == ContainerRole::Source ? "source" : "receiver");
+    const auto it = feasible_scenes.find(c.name);
+    row.set("feasible_scenes", it == feasible_scenes.end() ? 0L : it->second);
+    out.push_back(row);
+  };
+  for (const ContainerModel& c : generator.sources()) add(c);
+  for (const ContainerModel& c : generator.receivers()) add(c);
+  for (const Exclusion& e : generator.excluded()) {
+    Json row;
+    row.set("name", e.name);
+    row.set("role", "source");
+    row.set("feasible_scenes", 0L);
+    row.set("excluded", e.reason);
+    out.push_back(row);
+  }
+  return out;
+}
 
 }  // namespace decant::bench

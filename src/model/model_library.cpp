@@ -112,4 +112,19 @@ std::vector<ContainerModel> ModelLibrary::allContainers() const {
   return out;
 }
 
+std::vector<ContainerModel> loadContainerFolder(const std::string& folder) {
+  if (!fs::is_directory(folder)) throw InvalidArgument("models", "container folder '" + folder + "' does not exist");
+  const fs::path nested = fs::path(folder) / "containers";
+  const fs::path dir = fs::is_directory(nested) ? nested : fs::path(folder);
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_regular_file() && entry.path().extension() == ".yaml") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw InvalidArgument("models", "no container YAML (*.yaml) in '" + dir.string() + "'");
+  // Names match their file names (loadContainer checks), so one folder cannot give a name twice.
+  std::vector<ContainerModel> out;
+  for (const fs::path& file : files) out.push_back(loadContainer(file.string()));
+  return out;
+}
+
 }  // namespace decant

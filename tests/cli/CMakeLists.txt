@@ -79,6 +79,21 @@ if(DECANT_BUILD_BENCHMARKS)
 endif()
 # The service clients: `decant plan`, `report` and `store` in process and against a real server.
 include(${CMAKE_CURRENT_SOURCE_DIR}/service_cli.cmake)
+if(DECANT_BUILD_BENCHMARKS)
+  # --models DIR (issue 18 §6): a missing folder, and a folder whose only source no gripper holds,
+  # are refused naming why; the shipped models given as a folder run and list every container used.
+  decant_cli_expect(cli.bench_success_models_missing 2 "container folder '/nonexistent_models' does not exist"
+    bench success --models /nonexistent_models --trials 2)
+  decant_cli_expect(cli.bench_success_models_unusable 2
+    "no source container is usable \\(jar_wide: graspable width 0.200 m exceeds the grasp planner's max_width"
+    bench success --models ${CMAKE_CURRENT_SOURCE_DIR}/data/models_unusable --trials 2)
+  decant_cli_expect(cli.bench_planners_models_unusable 2 "no source container is usable \\(jar_wide:"
+    bench planners --models ${CMAKE_CURRENT_SOURCE_DIR}/data/models_unusable --situations 2)
+  add_test(NAME cli.bench_success_models_folder COMMAND decant bench success --models ${PROJECT_SOURCE_DIR}/models
+    --trials 2 --episodes 1)
+  set_tests_properties(cli.bench_success_models_folder PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"containers\": \\[{\"name\": \"[a-z_0-9]+\", \"role\": \"source\", \"feasible_scenes\": " TIMEOUT 300)
+endif()
 # Help generated from the options' declarations, usage errors, and README's command list.
 include(${CMAKE_CURRENT_SOURCE_DIR}/help.cmake)
 # The tactile calibration tool on holds recorded by `decant bench tactile --quick --save-lifts`

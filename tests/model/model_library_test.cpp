@@ -67,6 +67,46 @@ TEST(ModelLibrary, ContainersCoverThePapersVariety) {
   }
 }
 
+TEST(ModelLibrary, ContainerFoldersLoadFlatOrAsAModelsDirectory) {
+  // A models directory (its containers/ folder) gives what allContainers() gives.
+  const std::vector<ContainerModel> nested = loadContainerFolder(DECANT_TEST_MODEL_DIR);
+  const std::vector<ContainerModel> all = shipped().allContainers();
+  ASSERT_EQ(nested.size(), all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) EXPECT_EQ(nested[i].name, all[i].name);
+
+  // A flat folder of YAMLs, sorted by file name; other files are ignored.
+  test::TempDir dir;
+  const std::string cup = shipped().container("cup_wide").source_file;
+  const std::string bowl = shipped().container("receiver_bowl").source_file;
+  const auto copy = [&](const std::string& from, const std::string& to) {
+    std::ifstream in(from);
+    std::stringstream text;
+    text << in.rdbuf();
+    return dir.write(to, text.str());
+  };
+  copy(bowl, "receiver_bowl.yaml");
+  copy(cup, "cup_wide.yaml");
+  dir.write("README.txt", "not a model");
+  const std::vector<ContainerModel> flat = loadContainerFolder(dir.path());
+  ASSERT_EQ(flat.size(), 2u);
+  EXPECT_EQ(flat[0].name, "cup_wide");
+  EXPECT_EQ(flat[1].name, "receiver_bowl");
+
+  test::TempDir none;
+  none.write("notes.txt", "nothing here");
+  try {
+    loadContainerFolder(none.path());
+    ADD_FAILURE() << "an empty folder loaded";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.argument(), "models");
+    EXPECT_NE(std::string(e.what()).find("no container YAML"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(loadContainerFolder(none.path() + "/missing"), InvalidArgument);
+  // A bad file is refused naming it.
+  none.write("broken.yaml", "name: broken\nrole: source\n");
+  test::expectModelError([&] { loadContainerFolder(none.path()); }, "", "broken.yaml", false);
+}
+
 TEST(ModelLibrary, UnknownNamesListTheKnownOnes) {
   try {
     shipped().container("no_such_cup");

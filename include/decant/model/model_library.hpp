@@ -16,6 +16,11 @@ namespace decant {
 /// else the installed share/decant/models.
 std::string defaultModelDirectory();
 
+/// Loads every container YAML of a folder of containers (`folder`/containers when that exists, as
+/// in a models directory, else `folder` itself), sorted by name; throws InvalidArgument("models")
+/// for a missing folder or one without container files, and ModelError for a bad file.
+std::vector<ContainerModel> loadContainerFolder(const std::string& folder);
+
 /// Loads models by name from one directory and checks cross-references.
 class ModelLibrary {
 public:
