@@ -19,6 +19,7 @@ decant_layer(planners
     spreading_planner.cpp
     outcome.cpp
     tipping_check.cpp
+    stream_landing.cpp
   PUBLIC_DEPS decant::learners decant::validation decant::collision decant::kinematics decant::model decant::core
   PRIVATE_DEPS ${OMPL_LIBRARIES})
 target_include_directories(decant_planners SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

@@ -4,6 +4,7 @@
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 #include "decant/kinematics/situation_kinematics.hpp"
+#include "decant/planners/stream_landing.hpp"
 #include "planner_support.hpp"
 
 #include <algorithm>
@@ -135,41 +136,22 @@ PourProblem::PourProblem(PlannerContext& context, const PourRequest& request)
   forward_.z() = 0.0;
   require(forward_.norm() > 1e-6, "request.situation.base_pose", "the robot's forward axis is vertical");
   forward_.normalize();
-  context.world().addObject(kReceiverTrue, s.receiver.collision, s.receiver_pose);
   require(parameters.stream_width_share >= 0.0 && parameters.min_stream_width >= 0.0 &&
               parameters.stream_exit_speed >= 0.0 && parameters.landing_margin >= 0.0,
           "request.parameters.stream_width_share", "the stream's width, speed and margin must be >= 0");
-  for (const Vec3& m : s.receiver.mouth) {
-    const Vec3 w = s.receiver_pose * m;
-    receiver_mouth_.emplace_back(w.x(), w.y());
-    receiver_mouth_z_ += w.z() / static_cast<double>(s.receiver.mouth.size());
-  }
-  landing_radius_ = 0.5 * std::max(parameters.min_stream_width,
-                                   parameters.stream_width_share * s.source.inner.mouth_opening) +
-                    parameters.landing_margin;
-}
-
-bool PourProblem::streamLandsInside(const Vec3& lip, const Eigen::Vector2d& towards) const {
-  const double drop = std::max(0.0, lip.z() - receiver_mouth_z_);
-  const Eigen::Vector2d landing =
-      lip.head<2>() + parameters_.stream_exit_speed * std::sqrt(2.0 * drop / kGravity) * towards;
-  // Inside the polygon (crossings) and at least the radius from every edge.
-  bool inside = false;
-  const std::size_t n = receiver_mouth_.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Eigen::Vector2d& a = receiver_mouth_[i];
-    const Eigen::Vector2d& b = receiver_mouth_[j];
-    if ((a.y() > landing.y()) != (b.y() > landing.y()) &&
-        landing.x() < (b.x() - a.x()) * (landing.y() - a.y()) / (b.y() - a.y()) + a.x())
-      inside = !inside;
-    const Eigen::Vector2d edge = b - a;
-    const double t = std::clamp((landing - a).dot(edge) / std::max(edge.squaredNorm(), 1e-18), 0.0, 1.0);
-    if ((landing - (a + t * edge)).norm() < landing_radius_) return false;
-  }
-  return inside;
+  receiver_mouth_ = MouthOutline::of(s.receiver, s.receiver_pose);
+  landing_radius_ = landingRadius(StreamParameters{parameters.stream_width_share, parameters.min_stream_width,
+                                                   parameters.landing_margin},
+                                  s.source.inner.mouth_opening);
+  context.world().addObject(kReceiverTrue, s.receiver.collision, s.receiver_pose);  // last: the destructor removes it
 }
 
 PourProblem::~PourProblem() { context_.world().removeObject(kReceiverTrue); }
+
+bool PourProblem::streamLandsInside(const Vec3& lip, const Eigen::Vector2d& towards) const {
+  const Vec3 velocity = parameters_.stream_exit_speed * Vec3(towards.x(), towards.y(), 0.0);
+  return receiver_mouth_.clearance(ballisticLanding(lip, velocity, receiver_mouth_.height), landing_radius_) >= 0.0;
+}
 
 Evaluation PourProblem::evaluate(const Eigen::VectorXd& p) const { return evaluateInto(p, nullptr); }
 

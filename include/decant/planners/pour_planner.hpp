@@ -31,6 +31,7 @@
 #include "decant/planners/planner.hpp"
 #include "decant/planners/planner_context.hpp"
 #include "decant/planners/pour_parameters.hpp"
+#include "decant/planners/stream_landing.hpp"
 
 #include <Eigen/Core>
 
@@ -117,8 +118,7 @@ private:
   Pose tool_in_source_;                  ///< Inverse of situation.source_in_tool.
   Vec3 approach_in_source_;              ///< The gripper's approach axis in the source frame.
   Vec3 forward_;                         ///< The robot's forward axis in the world xy plane.
-  std::vector<Eigen::Vector2d> receiver_mouth_; ///< The receiver's mouth polygon, world xy.
-  double receiver_mouth_z_ = 0.0;        ///< Mean world height of the receiver's mouth [m].
+  MouthOutline receiver_mouth_;          ///< The receiver's mouth seen from above.
   double landing_radius_ = 0.0;          ///< Half the stream's width plus the landing margin [m].
 
   /// True when the stream poured from the lip at `lip` (world), thrown horizontally along
