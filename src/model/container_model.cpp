@@ -286,17 +286,37 @@ ContainerModel readContainer(const detail::YamlField& root) {
     if (degrees >= 180.0) angle->fail("must be below 180 degrees");
     c.initial_pouring_angle = deg2rad(degrees);
   }
+  const auto cylinder = [](const detail::YamlField& field) {
+    GraspCylinder g;
+    g.p1 = field.required("p1").position();
+    g.p2 = field.required("p2").position();
+    g.width = field.required("width").length();
+    if ((g.p1 - g.p2).norm() < kMinPointSpacing) field.required("p2").fail("p1 and p2 coincide");
+    return g;
+  };
   if (auto grasp = root.optional("graspable")) {
     grasp->requireMap();
-    GraspCylinder g;
-    g.p1 = grasp->required("p1").position();
-    g.p2 = grasp->required("p2").position();
-    g.width = grasp->required("width").length();
-    if ((g.p1 - g.p2).norm() < kMinPointSpacing) grasp->required("p2").fail("p1 and p2 coincide");
+    c.graspable = cylinder(*grasp);
     grasp->finish();
-    c.graspable = g;
   } else if (c.role == ContainerRole::Source) {
     root.required("graspable");  // throws "missing required field"
+  }
+  if (auto handle = root.optional("handle")) {
+    handle->requireMap();
+    GraspHandle h;
+    h.bar = cylinder(*handle);
+    const auto approach = handle->required("approach");
+    Vec3 a = approach.vec3();
+    a.z() = 0.0;
+    if (a.norm() < 1e-9) approach.fail("must have a horizontal part (the hand moves in from the side)");
+    h.approach = a.normalized();
+    if (auto window = handle->optional("window_deg")) {
+      const double degrees = window->positive();
+      if (degrees > 90.0) window->fail("must be at most 90 degrees");
+      h.window = deg2rad(degrees);
+    }
+    handle->finish();
+    c.handle = h;
   }
   // The body: a revolved profile, a carton, or its parts given one by one (mouth, collision, inner).
   const auto revolved = root.optional("revolved");

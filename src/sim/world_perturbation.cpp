@@ -79,6 +79,10 @@ ContainerModel resizedContainer(const ContainerModel& container, double radial, 
     g.p1 = scale * g.p1;
     g.p2 = scale * g.p2;
   }
+  if (out.handle) {  // the bar moves with the body; its own thickness is the maker's, not scaled
+    out.handle->bar.p1 = scale * out.handle->bar.p1;
+    out.handle->bar.p2 = scale * out.handle->bar.p2;
+  }
   out.inner.radius *= s;
   for (Eigen::Vector2d& p : out.inner.footprint) p *= s;
   out.inner.height *= sz;

@@ -164,6 +164,24 @@ mouth: {circle: {center: [0.02, 0, 0.195], radius: 0.01}}
                    "carton.chamfer", "cuts the whole side away");
 }
 
+TEST(ContainerModel, AHandleIsASecondGraspablePart) {
+  const ContainerModel mug = parseContainer(
+      kCup + "handle: {p1: [0.045, 0, 0.03], p2: [0.045, 0, 0.08], width: 0.01, approach: [-1, 0, 0.2], window_deg: 30}\n",
+      "cup.yaml");
+  ASSERT_TRUE(mug.handle);
+  EXPECT_DOUBLE_EQ(mug.handle->bar.width, 0.01);
+  EXPECT_TRUE(mug.handle->approach.isApprox(-Vec3::UnitX(), 1e-12));  // horizontal, unit
+  EXPECT_NEAR(mug.handle->window, deg2rad(30.0), 1e-12);
+  expectModelError([&] { parseContainer(kCup + "handle: {p1: [0.045, 0, 0.03], p2: [0.045, 0, 0.08], width: 0.01, approach: [0, 0, 1]}\n", "cup.yaml"); },
+                   "handle.approach", "horizontal part");
+  expectModelError([&] { parseContainer(kCup + "handle: {p1: [0.045, 0, 0.03], p2: [0.045, 0, 0.08], width: 0.01, approach: [1, 0, 0], window_deg: 120}\n", "cup.yaml"); },
+                   "handle.window_deg", "at most 90");
+  expectModelError([&] { parseContainer(kCup + "handle: {p1: [0.045, 0, 0.03], p2: [0.045, 0, 0.03], width: 0.01, approach: [1, 0, 0]}\n", "cup.yaml"); },
+                   "handle.p2", "coincide");
+  expectModelError([&] { parseContainer(kCup + "handle: {p1: [0.045, 0, 0.03], p2: [0.045, 0, 0.08], width: 0.01}\n", "cup.yaml"); },
+                   "handle.approach", "missing");
+}
+
 TEST(ContainerModel, EllipseAndPointsMouths) {
   const auto ellipse = parseContainer(
       edit("circle: {center: [0, 0, 0.1], radius: 0.035, segments: 12}",

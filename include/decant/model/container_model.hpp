@@ -21,6 +21,14 @@ struct GraspCylinder {
   double width = 0.0;     ///< Diameter the fingers close on [m].
 };
 
+/// A handle the fingers may close on instead of the body (issue 18 §2): its bar as a cylinder,
+/// approached from one side only.
+struct GraspHandle {
+  GraspCylinder bar;                    ///< The bar the fingers close across, container frame.
+  Vec3 approach = Vec3::UnitX();        ///< Direction the hand moves in to grasp it (container frame, horizontal, unit).
+  double window = 0.7853981633974483;   ///< Approaches within this of `approach` [rad] (45 deg).
+};
+
 /// Inner geometry for flow modelling (REFERENCE §5): a round or polygonal inner footprint.
 struct InnerGeometry {
   double radius = 0.0;                 ///< Inner radius of a round body [m]; 0 when footprint is used.
@@ -39,7 +47,8 @@ struct ContainerModel {
   std::string name;                     ///< Unique id ("cup_wide").
   std::string source_file;              ///< File it came from.
   ContainerRole role = ContainerRole::Source;
-  std::optional<GraspCylinder> graspable;  ///< Required for sources.
+  std::optional<GraspCylinder> graspable;  ///< Required for sources: the body the fingers close on.
+  std::optional<GraspHandle> handle;       ///< A handle, a second grasp family (optional).
   std::vector<Vec3> mouth;              ///< Mouth polygon, container frame, in order [m].
   std::vector<CollisionShape> collision;///< Collision primitives, container frame.
   Eigen::AlignedBox3d bounding_box;     ///< Computed from `collision`.
