@@ -215,19 +215,29 @@ private:
     return s;
   }
 
-  /// Geometry only, before any planner runs: why `c` cannot be grasped ("" when it can): the
-  /// cylinder must fit the gripper and some level grasp keep the margin between fingers and mouth
-  /// (seed 001 §7.2.1 (4)).
+  /// Geometry only, before any planner runs: why `c` cannot be grasped ("" when it can) by its body
+  /// or else its handle: the part must fit the gripper and some level grasp keep the margin between
+  /// fingers and mouth (seed 001 §7.2.1 (4)).
   std::string unusable(const ContainerModel& c) {
-    const GraspParameters k;
     if (!c.graspable) return "no graspable part";
-    if (c.graspable->width > k.max_width)
-      return "graspable width " + fixed(c.graspable->width, 3) + " m exceeds the grasp planner's max_width " +
+    const std::string body = unusable(c, GraspFamily::Body);
+    if (body.empty() || !c.handle) return body;
+    const std::string handle = unusable(c, GraspFamily::Handle);
+    return handle.empty() ? handle : body + "; its handle: " + handle;
+  }
+
+  /// Why `family` cannot grasp `c` ("" when it can).
+  std::string unusable(const ContainerModel& c, GraspFamily family) {
+    const GraspParameters k;
+    const GraspCylinder& part = family == GraspFamily::Handle ? c.handle->bar : *c.graspable;
+    if (part.width > k.max_width)
+      return "graspable width " + fixed(part.width, 3) + " m exceeds the grasp planner's max_width " +
              fixed(k.max_width, 3) + " m";
     GraspRequest request;
     request.situation = base_;
     request.situation.source = c;
     request.parameters = k;
+    request.family = family;
     const GraspProblem problem(probe_, request);
     const ProblemDescription& box = problem.description();
     // Some level grasp height must keep both the mouth margin and the fingers above the base.

@@ -51,7 +51,29 @@ std::vector<Vec3> linkCorners(const KinematicModel& model, const Eigen::Matrix3d
   return corners;
 }
 
+/// The cylinder `family` closes on; throws InvalidArgument naming `argument` when the source has none.
+const GraspCylinder& familyCylinder(const ContainerModel& source, GraspFamily family, const char* argument) {
+  if (family == GraspFamily::Handle) {
+    require(source.handle.has_value(), argument, "'" + source.name + "' has no handle");
+    return source.handle->bar;
+  }
+  require(source.graspable.has_value(), argument, "'" + source.name + "' has no graspable cylinder");
+  return *source.graspable;
+}
+
+/// a1 = 0's approach direction for a cylinder with world axis ends p1, p2: from the robot's base
+/// towards the cylinder, orthogonal to its axis.
+Vec3 referenceDirection(const Situation& s, const Vec3& p1, const Vec3& p2) {
+  const Vec3 axis = (p2 - p1).normalized();
+  Vec3 reference = orthogonalPart(0.5 * (p1 + p2) - s.base_pose.translation(), axis);
+  if (reference.norm() < 1e-6) reference = orthogonalPart(s.base_pose.linear().col(0), axis);
+  if (reference.norm() < 1e-6) reference = orthogonalPart(Vec3::UnitY(), axis);
+  return reference.normalized();
+}
+
 }  // namespace
+
+const char* toString(GraspFamily family) { return family == GraspFamily::Handle ? "handle" : "body"; }
 
 ProblemDescription describeProblem(const KinematicModel& model, const GraspRequest& request) {
   const Situation& s = request.situation;
@@ -61,13 +83,30 @@ ProblemDescription describeProblem(const KinematicModel& model, const GraspReque
   d.upper = Eigen::Vector3d(kPi, 0.5 * kPi, 0.95);
   d.initial_guess = Eigen::Vector3d(0.0, 0.0, 0.9);
   d.step_scaling = Eigen::Vector3d(1.0, 0.5, 0.2);
+  if (request.family == GraspFamily::Handle) {
+    // a1 within the handle's window about its approach direction (ours, issue 18 §4).
+    require(s.source.handle.has_value(), "request.family", "'" + s.source.name + "' has no handle");
+    const GraspHandle& handle = *s.source.handle;
+    const Pose pose = currentSourcePose(model, s);
+    const Vec3 p1 = pose * handle.bar.p1, p2 = pose * handle.bar.p2;
+    const Vec3 axis = (p2 - p1).normalized();
+    const Vec3 approach = orthogonalPart(pose.linear() * handle.approach, axis);
+    const double centre =
+        approach.norm() > 1e-9 ? signedAngle(referenceDirection(s, p1, p2), approach.normalized(), axis) : 0.0;
+    d.planner = "grasp_handle";
+    d.lower[0] = centre - handle.window;
+    d.upper[0] = centre + handle.window;
+    d.initial_guess[0] = centre;
+    d.step_scaling[0] = handle.window / kPi;
+  }
   d.stack = request.parameters.stack;
   describeContainerSituation(d, s, currentSourcePose(model, s));
   return d;
 }
 
 GraspProblem::GraspProblem(PlannerContext& context, const GraspRequest& request)
-    : PlanningProblem(describeProblem(context.model(), request)), context_(context), parameters_(request.parameters) {
+    : PlanningProblem(describeProblem(context.model(), request)),
+      context_(context), parameters_(request.parameters), family_(request.family.value_or(GraspFamily::Body)) {
   context.setSituation(request.situation, "request.situation");
   const Situation& s = context.situation();
   const KinematicModel& model = context.model();
@@ -75,7 +114,7 @@ GraspProblem::GraspProblem(PlannerContext& context, const GraspRequest& request)
   require(!s.source_in_tool.has_value(), "request.situation.source_in_tool",
           "the source is already held; a grasp is planned for a source standing free");
   require(model.robot().gripper.has_value(), "model", "robot '" + model.robot().name + "' has no gripper");
-  const GraspCylinder& cylinder = *s.source.graspable;
+  const GraspCylinder& cylinder = familyCylinder(s.source, family_, "request.family");
   width_ = cylinder.width;
   require(width_ > 0.0 && width_ <= parameters.max_width, "request.situation.source",
           "graspable width " + std::to_string(width_) + " m of '" + s.source.name + "' is outside (0, " +
@@ -93,11 +132,8 @@ GraspProblem::GraspProblem(PlannerContext& context, const GraspRequest& request)
   base_height_ = (s.source_pose.translation() - axis_p1_).dot(axis);
 
   // a1 = 0 approaches from the robot: the base-to-container direction orthogonal to the axis.
-  const Vec3 towards = 0.5 * (axis_p1_ + axis_p2_) - s.base_pose.translation();
-  reference_direction_ = orthogonalPart(towards, axis);
-  if (reference_direction_.norm() < 1e-6) reference_direction_ = orthogonalPart(s.base_pose.linear().col(0), axis);
-  if (reference_direction_.norm() < 1e-6) reference_direction_ = orthogonalPart(Vec3::UnitY(), axis);
-  reference_direction_.normalize();
+  reference_direction_ = referenceDirection(s, axis_p1_, axis_p2_);
+  (void)axis;
 
   grasp_to_tool_ = graspToTool(gripper);
   const Pose tool = context.toolPose(s.joints);
@@ -153,10 +189,11 @@ Evaluation GraspProblem::evaluateInto(const Eigen::VectorXd& p, GraspPlan* plan)
   double score = 1.0;
   score -= k.tilt_penalty * std::abs(g.tilt) / kPi;
   if (g.margin < k.good_margin) score -= (k.good_margin - g.margin) / k.good_margin;
-  // (1) An off-centre mouth should lie on the pouring side of the gripper.
+  // (1) An off-centre mouth should lie on the pouring side of the gripper (a handle's mouth lies
+  // ahead of the hand whatever the approach: no preference).
   const Vec3 axis = (axis_p2_ - axis_p1_).normalized();
   const Vec3 offset = orthogonalPart(mouth_centre_ - axis_p1_, axis);
-  if (offset.norm() > k.offcentre_fraction * approach_opening_) {
+  if (family_ == GraspFamily::Body && offset.norm() > k.offcentre_fraction * approach_opening_) {
     const Vec3 side = orthogonalPart(g.grasp_frame.linear() * k.pouring_side, axis);
     score -= k.offcentre_penalty * angleBetween(offset, side) / kPi;
   }
@@ -181,6 +218,7 @@ Evaluation GraspProblem::evaluateInto(const Eigen::VectorXd& p, GraspPlan* plan)
   if (plan != nullptr) {
     plan->parameters = p;
     plan->score = score;
+    plan->family = family_;
     plan->grasp_pose = g.grasp_pose;
     plan->pregrasp_pose = g.pregrasp_pose;
     plan->grasp_joints = path.back();
@@ -247,18 +285,50 @@ GraspPlan GraspPlanner::doSolve(const GraspRequest& request, const Termination& 
     plan.report.message = "the current state collides in the planning world";
     return plan;
   }
-  // A source wider than any grasp can hold is an outcome, not misuse: the pour is refused with why.
-  const double width = s.source.graspable->width;
-  if (width > k.max_width) {
+  // The families to plan: the request's, else every part the source offers. A part wider than any
+  // grasp can hold is an outcome, not misuse: with no family left the pour is refused with why.
+  std::vector<GraspFamily> families;
+  std::string refused;
+  const auto consider = [&](GraspFamily family, const GraspCylinder& part) {
+    if (part.width <= k.max_width) {
+      families.push_back(family);
+      return;
+    }
+    refused += std::string(refused.empty() ? "" : "; ") + "its " + (family == GraspFamily::Handle ? "handle's" : "graspable") +
+               " width " + std::to_string(part.width) + " m exceeds the widest grasp, " + std::to_string(k.max_width) + " m";
+  };
+  if (request.family) {
+    consider(*request.family, familyCylinder(s.source, *request.family, "request.family"));
+  } else {
+    consider(GraspFamily::Body, familyCylinder(s.source, GraspFamily::Body, "request.situation.source"));
+    if (s.source.handle) consider(GraspFamily::Handle, s.source.handle->bar);
+  }
+  if (families.empty()) {
     plan.status = PlanStatus::Infeasible;
-    plan.report.message = "no grasp can hold '" + s.source.name + "': its graspable width " + std::to_string(width) +
-                          " m exceeds the widest grasp, " + std::to_string(k.max_width) + " m";
+    plan.report.message = "no grasp can hold '" + s.source.name + "': " + refused;
     return plan;
   }
   {
-    const GraspProblem problem(context, request);
-    const ContainerScaleGuard scale(context, k.margin_factor);
-    if (!optimizeInto(problem, request.store, request.stack, termination, plan)) return plan;
+    bool found = false;
+    std::string failures;
+    for (GraspFamily family : families) {
+      GraspRequest one = request;
+      one.family = family;
+      const GraspProblem problem(context, one);  // sets the situation, so before the scale
+      const ContainerScaleGuard scale(context, k.margin_factor);
+      GraspPlan candidate;
+      if (!optimizeInto(problem, request.store, request.stack, termination, candidate)) {
+        failures += std::string(failures.empty() ? "" : "; ") + toString(family) + ": " + candidate.report.message;
+        if (!found && family == families.front()) plan = candidate;
+        continue;
+      }
+      if (!found || candidate.score > plan.score + 1e-12) plan = candidate;
+      found = true;
+    }
+    if (!found) {
+      if (families.size() > 1) plan.report.message = failures;
+      return plan;
+    }
   }
 
   // Re-check in the validation world at true size: pre-grasp, the approach, and the grasp.

@@ -355,9 +355,16 @@ struct SimulatedRobot::Impl {
     scene.allowSourceInHand(true);
   }
 
-  /// True when closing from `from` to `to` holds the source (see moveGripper in the header).
-  bool closesOnSource(double from, double to) {
-    const GraspCylinder& cylinder = *state.source.graspable;
+  /// The part of the source (its body's cylinder or its handle's bar) that closing from `from` to
+  /// `to` holds (see moveGripper in the header), or none.
+  const GraspCylinder* closingPart(double from, double to) {
+    if (closesOn(*state.source.graspable, from, to)) return &*state.source.graspable;
+    if (state.source.handle && closesOn(state.source.handle->bar, from, to)) return &state.source.handle->bar;
+    return nullptr;
+  }
+
+  /// True when closing from `from` to `to` holds `cylinder`, a part of the source.
+  bool closesOn(const GraspCylinder& cylinder, double from, double to) {
     if (!(to <= cylinder.width && cylinder.width <= from)) return false;
     const Pose tool = toolPose(state.joints);
     const Vec3 closing = tool.linear() * gripper.opening_axis;
@@ -396,9 +403,9 @@ struct SimulatedRobot::Impl {
     return uprightOverTable(pose) && pose.translation().z() - table_box.max().z() <= kRestingDepth;
   }
 
-  /// Closes the fingers onto the source's graspable cylinder and holds it where it stands.
-  MotionResult graspSource() {
-    MotionResult result = moveFingers(state.source.graspable->width);
+  /// Closes the fingers onto `part` of the source and holds it where it stands.
+  MotionResult graspSource(const GraspCylinder& part) {
+    MotionResult result = moveFingers(part.width);
     if (!result.ok) return result;
     state.source_in_tool = toolPose(state.joints).inverse(Eigen::Isometry) * state.source_pose;
     finger_force = options.max_grip_force;  // a position grasp; gripWithForce sets its own force
@@ -591,7 +598,8 @@ MotionResult SimulatedRobot::moveGripper(double opening) {
     if (result.ok && !supported) return failure("source not supported", result.seconds);
     return result;
   }
-  if (opening < from && r.closesOnSource(from, opening)) return r.graspSource();
+  if (opening < from)
+    if (const GraspCylinder* part = r.closingPart(from, opening)) return r.graspSource(*part);
   return r.moveFingers(opening);
 }
 
@@ -606,8 +614,8 @@ MotionResult SimulatedRobot::gripWithForce(double force) {
     return MotionResult{};
   }
   const double closed = r.gripper.min_opening;
-  if (r.closesOnSource(r.state.gripper_opening, closed)) {
-    MotionResult result = r.graspSource();
+  if (const GraspCylinder* part = r.closingPart(r.state.gripper_opening, closed)) {
+    MotionResult result = r.graspSource(*part);
     if (!result.ok) return result;
     r.truth.grip_force = force;
     r.finger_force = force;

@@ -1,5 +1,6 @@
 #include "decant/core/error.hpp"
 #include "decant/core/units.hpp"
+#include "decant/sim/simulated_robot.hpp"
 #include "decant/kinematics/kinematic_data.hpp"
 #include "decant/planners/grasp_planner.hpp"
 #include "planner_test_util.hpp"
@@ -91,6 +92,76 @@ TEST(GraspPlanner, SourceBeyondReachIsInfeasibleWithinBudget) {
   EXPECT_EQ(plan.status, PlanStatus::NoIkSolution) << plan.report.message;
   const StackParameters k = request.parameters.stack;
   EXPECT_LE(plan.report.statistics.evaluations, k.init_guess_tries + k.init_guess_more_tries + k.max_evaluations);
+}
+
+/// A 1.5 l jug 120 mm across, too wide for the fingers, with a handle bar 85 mm behind its axis
+/// (on -x, approached along +x).
+ContainerModel wideJug(const ContainerModel& base) {
+  ContainerModel jug = base;
+  jug.name = "jug_wide";
+  jug.graspable = GraspCylinder{Vec3(0, 0, 0.03), Vec3(0, 0, 0.14), 0.12};
+  jug.handle = GraspHandle{GraspCylinder{Vec3(-0.085, 0, 0.05), Vec3(-0.085, 0, 0.12), 0.015}, Vec3::UnitX(), deg2rad(45.0)};
+  jug.collision = {{"body", Shape::cylinder(0.06, 0.16), Pose(Eigen::Translation3d(0, 0, 0.08))},
+                   {"handle", Shape::box(0.015, 0.02, 0.08), Pose(Eigen::Translation3d(-0.085, 0, 0.085))},
+                   {"bridge", Shape::box(0.03, 0.02, 0.01), Pose(Eigen::Translation3d(-0.07, 0, 0.13))}};
+  jug.bounding_box = boundingBox(jug.collision);
+  jug.mouth.clear();
+  for (int i = 0; i < 16; ++i) jug.mouth.emplace_back(0.055 * std::cos(kPi * i / 8), 0.055 * std::sin(kPi * i / 8), 0.16);
+  jug.inner = InnerGeometry{};
+  jug.inner.radius = 0.056;
+  jug.inner.height = 0.155;
+  jug.inner.bottom = 0.005;
+  jug.inner.mouth_opening = 0.11;
+  return jug;
+}
+
+TEST(GraspPlanner, AContainerTooWideForTheFingersIsHeldByItsHandle) {
+  SceneSetup setup("iiwa14_default");
+  setup.situation.source = wideJug(setup.situation.source);
+  // The handle towards the robot: the jug turned so its -x side faces the base, and stood 10 cm
+  // further out than the scene's cup so that the handle is where the cup's body was.
+  Vec3 out = setup.situation.source_pose.translation() - setup.situation.base_pose.translation();
+  out.z() = 0.0;
+  out.normalize();
+  setup.situation.source_pose.linear() = Eigen::AngleAxisd(std::atan2(out.y(), out.x()), Vec3::UnitZ()).toRotationMatrix();
+  setup.situation.source_pose.translation() += 0.1 * out;
+  auto context = setup.context();
+  GraspRequest request;
+  request.stack.seed = 4;
+  const GraspPlan plan = planInContext<GraspPlanner>(*context, request);
+  std::string why;
+  for (const auto& [reason, count] : plan.report.statistics.invalid_reasons) why += reason + ": " + std::to_string(count) + "; ";
+  ASSERT_TRUE(plan.ok()) << plan.report.message << " (" << why << ")";
+  EXPECT_EQ(plan.family, GraspFamily::Handle);
+  // The fingers close on the bar, the hand coming in within 45 deg of the handle's approach.
+  EXPECT_NEAR(plan.close_opening, 0.9 * 0.015, 1e-9);
+  const Vec3 approach = plan.grasp_pose.linear() * setup.model->robot().gripper->approach_axis;
+  const Vec3 wanted = setup.situation.source_pose.linear() * Vec3::UnitX();
+  EXPECT_GT(approach.head<2>().normalized().dot(wanted.head<2>()), std::cos(deg2rad(45.0)) - 1e-6);
+  const Vec3 bar = setup.situation.source_pose * Vec3(-0.085, 0, 0.085);
+  const Vec3 point = plan.grasp_pose.translation();
+  EXPECT_LT((point - bar).head<2>().norm(), 1e-6);  // on the bar's axis
+  // The simulator holds the jug by the bar: the fingers stop at the bar's width.
+  Situation at_grasp = setup.situation;
+  at_grasp.joints = plan.pregrasp_joints;
+  at_grasp.gripper_opening = plan.approach_opening;
+  SimulatedRobot robot(setup.model, at_grasp, setup.library.material("rice"), 0.2, SimulatedRobotOptions{});
+  ASSERT_TRUE(robot.executeTrajectory(plan.approach).ok);
+  ASSERT_TRUE(robot.moveGripper(plan.close_opening).ok);
+  EXPECT_TRUE(robot.holding());
+  EXPECT_NEAR(robot.gripperOpening(), 0.015, 1e-9);
+  // The body alone cannot be held: the request for that family says why.
+  request.family = GraspFamily::Body;
+  const GraspPlan body = planInContext<GraspPlanner>(*context, request);
+  EXPECT_EQ(body.status, PlanStatus::Infeasible);
+  EXPECT_NE(body.report.message.find("graspable width 0.12"), std::string::npos) << body.report.message;
+  // Without its handle the jug cannot be held at all.
+  setup.situation.source.handle.reset();
+  auto plain = setup.context();
+  request.family.reset();
+  const GraspPlan none = planInContext<GraspPlanner>(*plain, request);
+  EXPECT_EQ(none.status, PlanStatus::Infeasible);
+  EXPECT_NE(none.report.message.find("no grasp can hold 'jug_wide'"), std::string::npos) << none.report.message;
 }
 
 TEST(GraspPlanner, GeometryFollowsTheParameters) {

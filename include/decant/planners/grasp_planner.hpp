@@ -21,15 +21,27 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace decant {
 
+/// Which part of a container the fingers close on (issue 18 §4): each family its own problem.
+enum class GraspFamily {
+  Body,    ///< The body's graspable cylinder (seed 001 §7.2.1).
+  Handle,  ///< The handle's bar, approached from the handle's side only (ContainerModel::handle).
+};
+
+/// Name of a family ("body", "handle").
+const char* toString(GraspFamily family);
+
 /// A grasp query: a source standing free in `situation`.
 struct GraspRequest {
   Situation situation;                   ///< The world to grasp in (source not held).
   GraspParameters parameters;            ///< The planner's constants.
+  /// The family to plan; none: every family the source offers, the best-scoring valid plan kept.
+  std::optional<GraspFamily> family;
   StackRequest stack;                    ///< Seed, store use, polish.
   const ExperienceStore* store = nullptr;///< Warm starts and poison; may be null.
 };
@@ -38,6 +50,7 @@ struct GraspRequest {
 struct GraspPlan : PlanResult {
   Eigen::VectorXd parameters;            ///< [a1, a2, ratio].
   double score = 0.0;                    ///< Their score.
+  GraspFamily family = GraspFamily::Body;///< The part the fingers close on.
   Pose grasp_pose = Pose::Identity();    ///< Tool pose at the grasp, world.
   Pose pregrasp_pose = Pose::Identity(); ///< Tool pose at the pre-grasp, world.
   Eigen::VectorXd grasp_joints;          ///< IK solution at the grasp.
@@ -64,16 +77,18 @@ struct GraspGeometry {
 /// The problem a grasp request poses, without a collision world: the box [-pi, -pi/2, 0.05] ..
 /// [pi, pi/2, 0.95], x0 [0, 0, 0.9], scaling [1, 0.5, 0.2] (REFERENCE §1), the features [source
 /// position, rotation vector, receiver position, rotation vector] in the base frame and the metric
-/// of seed 001 eq. (1), filed under the source container. What storing and poisoning need.
+/// of seed 001 eq. (1), filed under the source container. What storing and poisoning need. For
+/// the handle family (request.family) a1 spans the handle's approach window instead, centred on
+/// its approach direction, and the experiences are filed as planner "grasp_handle".
 ProblemDescription describeProblem(const KinematicModel& model, const GraspRequest& request);
 
 /// The grasp as a planning problem in the request's situation.
 class GraspProblem : public PlanningProblem {
 public:
-  /// The problem of `request`, bringing `context` to its situation; throws InvalidArgument
-  /// ("request.situation.source_in_tool", ...) when the source is held, has no graspable cylinder
-  /// or is wider than max_width. The context must outlive the problem, and serves no other problem
-  /// meanwhile.
+  /// The problem of `request` for its family (the body when none), bringing `context` to its
+  /// situation; throws InvalidArgument ("request.situation.source_in_tool", ...) when the source
+  /// is held, has no such part or it is wider than max_width. The context must outlive the
+  /// problem, and serves no other problem meanwhile.
   GraspProblem(PlannerContext& context, const GraspRequest& request);
   /// Score after seed 001 §7.2.1's five aspects, or invalid with the failing one.
   Evaluation evaluate(const Eigen::VectorXd& p) const override;
@@ -93,6 +108,7 @@ private:
 
   PlannerContext& context_;
   GraspParameters parameters_;
+  GraspFamily family_ = GraspFamily::Body;
   Vec3 axis_p1_, axis_p2_;            ///< Cylinder axis ends, world.
   double width_ = 0.0;
   double approach_opening_ = 0.0;
@@ -108,9 +124,10 @@ private:
 };
 
 /// Plans a grasp (seed 001 §7.2.1) and re-checks it in the validation world: StartInCollision
-/// when the current state collides at true size, Infeasible ("no grasp can hold ...") when the
-/// source's graspable width exceeds max_width, else the stack with the containers scaled by
-/// margin_factor, then the pre-grasp state and the approach re-checked at true size.
+/// when the current state collides at true size, Infeasible ("no grasp can hold ...", naming each
+/// family's reason) when no family's part fits max_width, else the stack for each family with the
+/// containers scaled by margin_factor, the best-scoring valid plan kept (the body's on a tie), then
+/// its pre-grasp state and approach re-checked at true size.
 class GraspPlanner : public WorkspacePlanner<GraspRequest, GraspPlan> {
 public:
   /// A planner on `context` (which must outlive it).

@@ -38,7 +38,8 @@
 //   cylinder's axis segment between the fingers, the approach and the closing axis are within
 //   options.max_grasp_tilt (45 deg) of orthogonal to the cylinder axis, and the cylinder's width
 //   lies between the target and the current opening; the fingers stop at the width and the source
-//   is held where it is (source_in_tool = tool^-1 * source). Only moveGripper grasps and releases;
+//   is held where it is (source_in_tool = tool^-1 * source). A source with a handle is held by the
+//   handle's bar by the same rule, tried after its body's cylinder. Only moveGripper grasps and releases;
 //   gripper openings inside a trajectory move the fingers (collision-checked) but are ignored
 //   while holding.
 // - Release: opening beyond the width lets the source go where it is; it must stand on the table
