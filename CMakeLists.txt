@@ -46,6 +46,8 @@ find_package(fcl 0.7 REQUIRED)
 find_package(ccd REQUIRED)
 find_package(Bullet REQUIRED CONFIGS BulletConfig-float64.cmake)
 find_package(urdfdom REQUIRED)
+# The SRDF reader (src/model/srdf.cpp); tinyxml2 comes with urdfdom, linked here explicitly.
+find_package(tinyxml2 REQUIRED CONFIG)
 find_package(yaml-cpp REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(ompl 1.5 REQUIRED)

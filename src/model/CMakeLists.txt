@@ -5,6 +5,8 @@ decant_layer(model
     shape.cpp
     yaml_reader.cpp
     robot_model.cpp
+    parametric_gripper.cpp
+    srdf.cpp
     container_model.cpp
     inner_volume.cpp
     material_model.cpp
@@ -12,7 +14,7 @@ decant_layer(model
     situation.cpp
     model_library.cpp
   PUBLIC_DEPS decant::core
-  PRIVATE_DEPS yaml-cpp ${urdfdom_LIBRARIES})
+  PRIVATE_DEPS yaml-cpp ${urdfdom_LIBRARIES} tinyxml2::tinyxml2)
 target_include_directories(decant_model SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(decant_model PRIVATE
   DECANT_SOURCE_MODEL_DIR="${DECANT_SOURCE_MODEL_DIR}"

@@ -1,6 +1,7 @@
 #include "decant/model/robot_model.hpp"
 
 #include "decant/model/model_error.hpp"
+#include "decant/model/srdf.hpp"
 #include "yaml_reader.hpp"
 
 #include <console_bridge/console.h>
@@ -271,6 +272,104 @@ RobotModel loadUrdf(const std::string& urdf_path, const std::string& base_link, 
   return parseUrdf(buffer.str(), urdf_path, base_link, tip_link);
 }
 
+namespace {
+
+/// Reads the unit axis at `key` of the gripper block, or `fallback` when absent.
+Vec3 readAxis(const detail::YamlField& gripper, const char* key, const Vec3& fallback) {
+  auto field = gripper.optional(key);
+  if (!field) return fallback;
+  const Vec3 v = field->vec3();
+  if (!(v.norm() > 1e-9)) field->fail("must be a non-zero vector");
+  return v.normalized();
+}
+
+/// A gripper given by a URDF joint (gripper.joint, opening, ...): checks it against the URDF.
+GripperModel readUrdfGripper(const detail::YamlField& gripper_field, const RobotModel& robot) {
+  using detail::YamlField;
+  GripperModel gripper;
+  const YamlField joint_field = gripper_field.required("joint");
+  gripper.joint = joint_field.string();
+  const int joint = robot.findJoint(gripper.joint);
+  if (joint < 0) joint_field.fail("URDF has no joint named '" + gripper.joint + "'");
+  if (robot.joints[static_cast<std::size_t>(joint)].type != JointType::Prismatic)
+    joint_field.fail("the gripper joint must be prismatic");
+  const YamlField opening_field = gripper_field.required("opening");
+  const auto opening_items = opening_field.elements();
+  if (opening_items.size() != 2) opening_field.fail("expected 2 numbers, got " + std::to_string(opening_items.size()));
+  const double opening[2] = {opening_items[0].nonNegativeLength(), opening_items[1].nonNegativeLength()};
+  if (opening[1] <= opening[0]) opening_field.fail("need 0 <= min < max");
+  gripper.min_opening = opening[0];
+  gripper.max_opening = opening[1];
+  if (auto per = gripper_field.optional("joint_per_opening")) gripper.joint_per_opening = per->positive();
+  if (auto fingers = gripper_field.optional("finger_links")) {
+    for (const auto& finger : fingers->elements()) {
+      const std::string link = finger.string();
+      if (robot.findLink(link) < 0) finger.fail("URDF has no link named '" + link + "'");
+      gripper.finger_links.push_back(link);
+    }
+  }
+  gripper.approach_axis = readAxis(gripper_field, "approach_axis", gripper.approach_axis);
+  gripper.opening_axis = readAxis(gripper_field, "opening_axis", gripper.opening_axis);
+  if (std::abs(gripper.opening_axis.dot(gripper.approach_axis)) > 1e-6) {
+    if (gripper_field.has("opening_axis")) gripper_field.required("opening_axis").fail("must be orthogonal to approach_axis");
+    gripper_field.fail("approach_axis is not orthogonal to the default opening_axis [0, 1, 0]; give opening_axis");
+  }
+  return gripper;
+}
+
+/// A generated gripper (gripper.parametric): reads the sizes and attaches it to robot; every
+/// refusal names the description's line and field.
+void attachDescribedGripper(const detail::YamlField& gripper_field, const detail::YamlField& parametric_field,
+                            RobotModel& robot) {
+  using detail::YamlField;
+  for (const char* urdf_key : {"joint", "opening", "joint_per_opening", "finger_links"})
+    if (gripper_field.has(urdf_key))
+      gripper_field.required(urdf_key).fail(
+          "a gripper is either a URDF one (joint, opening, ...) or parametric, not both; the parametric gripper sets " +
+          std::string(urdf_key) + " itself");
+  parametric_field.requireMap();
+  ParametricGripper gripper;
+  const YamlField flange_field = parametric_field.required("flange");
+  gripper.flange = flange_field.string();
+  if (robot.findLink(gripper.flange) < 0) flange_field.fail("URDF has no link named '" + gripper.flange + "'");
+  const std::string tip = robot.tip_link;
+  robot.tip_link = gripper.flange;
+  try {
+    robot.chainJoints();
+  } catch (const InvalidArgument&) {
+    flange_field.fail("link '" + gripper.flange + "' is not below base_link '" + robot.base_link + "'");
+  }
+  robot.tip_link = tip;
+  gripper.stroke = parametric_field.required("stroke").length();
+  gripper.finger_length = parametric_field.required("finger_length").length();
+  gripper.finger_width = parametric_field.required("finger_width").length();
+  gripper.finger_thickness = parametric_field.required("finger_thickness").length();
+  const YamlField tool_field = parametric_field.required("tool_offset");
+  gripper.tool_offset = tool_field.length();
+  std::optional<YamlField> palm_field = parametric_field.optional("palm");
+  if (palm_field) gripper.palm = palm_field->lengths();
+  if (auto velocity = parametric_field.optional("finger_velocity")) gripper.finger_velocity = velocity->positive();
+  parametric_field.finish();
+  const Vec3 palm = gripper.palmSize();
+  if (!palm_field && !(palm.z() > 0.0)) tool_field.fail("must exceed finger_length / 2 when palm is not given");
+  if (!(gripper.tool_offset > palm.z() && gripper.tool_offset <= palm.z() + gripper.finger_length + 1e-12))
+    tool_field.fail("the tool frame must lie between the palm face (" + std::to_string(palm.z()) +
+                    " m) and the fingertips (" + std::to_string(palm.z() + gripper.finger_length) + " m)");
+  const Vec3 approach = readAxis(gripper_field, "approach_axis", Vec3::UnitZ());
+  const Vec3 opening = readAxis(gripper_field, "opening_axis", Vec3::UnitY());
+  if (std::abs(opening.dot(approach)) > 1e-6) {
+    if (gripper_field.has("opening_axis")) gripper_field.required("opening_axis").fail("must be orthogonal to approach_axis");
+    gripper_field.fail("approach_axis is not orthogonal to the default opening_axis [0, 1, 0]; give opening_axis");
+  }
+  try {
+    attachParametricGripper(robot, gripper, approach, opening);
+  } catch (const InvalidArgument& error) {
+    parametric_field.fail(error.what());  // a generated name already taken in the URDF
+  }
+}
+
+}  // namespace
+
 RobotModel loadRobot(const std::string& description_path, const ModelLimits& limits) {
   using detail::YamlField;
   const YamlField root = YamlField::load(description_path, limits);
@@ -283,60 +382,43 @@ RobotModel loadRobot(const std::string& description_path, const ModelLimits& lim
   if (urdf_path.is_relative()) urdf_path = std::filesystem::path(description_path).parent_path() / urdf_path;
   if (!std::filesystem::exists(urdf_path)) urdf_field.fail("URDF file '" + urdf_path.string() + "' does not exist");
   const YamlField base_field = root.required("base_link");
-  const YamlField tip_field = root.required("tip_link");
-  RobotModel robot = loadUrdf(urdf_path.string(), base_field.string(), tip_field.string());
+  const std::optional<YamlField> gripper_field = root.optional("gripper");
+  if (gripper_field) gripper_field->requireMap();
+  const std::optional<YamlField> parametric_field =
+      gripper_field ? gripper_field->optional("parametric") : std::optional<YamlField>();
+  // A parametric gripper generates the tool frame, so tip_link may be left out (or name it).
+  const std::optional<YamlField> tip_field = parametric_field ? root.optional("tip_link") : root.required("tip_link");
+  if (parametric_field && tip_field && tip_field->string() != ParametricGripperNames::tool_frame)
+    tip_field->fail("with a parametric gripper the tip is its tool frame '" +
+                    std::string(ParametricGripperNames::tool_frame) + "'; leave tip_link out or name that");
+  const std::string base = base_field.string();
+  RobotModel robot = loadUrdf(urdf_path.string(), base, parametric_field ? base : tip_field->string());
   robot.name = name;
   robot.description_file = description_path;
 
-  if (auto gripper_field = root.optional("gripper")) {
-    gripper_field->requireMap();
-    GripperModel gripper;
-    const YamlField joint_field = gripper_field->required("joint");
-    gripper.joint = joint_field.string();
-    const int joint = robot.findJoint(gripper.joint);
-    if (joint < 0) joint_field.fail("URDF has no joint named '" + gripper.joint + "'");
-    if (robot.joints[static_cast<std::size_t>(joint)].type != JointType::Prismatic)
-      joint_field.fail("the gripper joint must be prismatic");
-    const YamlField opening_field = gripper_field->required("opening");
-    const auto opening_items = opening_field.elements();
-    if (opening_items.size() != 2) opening_field.fail("expected 2 numbers, got " + std::to_string(opening_items.size()));
-    const double opening[2] = {opening_items[0].nonNegativeLength(), opening_items[1].nonNegativeLength()};
-    if (opening[1] <= opening[0]) opening_field.fail("need 0 <= min < max");
-    gripper.min_opening = opening[0];
-    gripper.max_opening = opening[1];
-    if (auto per = gripper_field->optional("joint_per_opening")) gripper.joint_per_opening = per->positive();
-    if (auto fingers = gripper_field->optional("finger_links")) {
-      for (const auto& finger : fingers->elements()) {
-        const std::string link = finger.string();
-        if (robot.findLink(link) < 0) finger.fail("URDF has no link named '" + link + "'");
-        gripper.finger_links.push_back(link);
-      }
-    }
-    if (auto axis = gripper_field->optional("approach_axis")) {
-      const Vec3 v = axis->vec3();
-      if (!(v.norm() > 1e-9)) axis->fail("must be a non-zero vector");
-      gripper.approach_axis = v.normalized();
-    }
-    if (auto axis = gripper_field->optional("opening_axis")) {
-      const Vec3 v = axis->vec3();
-      if (!(v.norm() > 1e-9)) axis->fail("must be a non-zero vector");
-      gripper.opening_axis = v.normalized();
-      if (std::abs(gripper.opening_axis.dot(gripper.approach_axis)) > 1e-6)
-        axis->fail("must be orthogonal to approach_axis");
-    } else if (std::abs(gripper.opening_axis.dot(gripper.approach_axis)) > 1e-6) {
-      gripper_field->fail("approach_axis is not orthogonal to the default opening_axis [0, 1, 0]; give opening_axis");
-    }
+  if (parametric_field) {
+    attachDescribedGripper(*gripper_field, *parametric_field, robot);
     gripper_field->finish();
-    robot.gripper = gripper;
+  } else if (gripper_field) {
+    robot.gripper = readUrdfGripper(*gripper_field, robot);
+    gripper_field->finish();
   }
   if (auto pairs = root.optional("allowed_pairs")) {
     for (const auto& pair : pairs->elements()) {
       const auto items = pair.elements();
       if (items.size() != 2) pair.fail("expected a pair [link_a, link_b]");
       for (const auto& item : items)
-        if (robot.findLink(item.string()) < 0) item.fail("URDF has no link named '" + item.string() + "'");
+        if (robot.findLink(item.string()) < 0) item.fail("robot has no link named '" + item.string() + "'");
       robot.allowed_pairs.emplace_back(items[0].string(), items[1].string());
     }
+  }
+  if (auto srdf_field = root.optional("srdf")) {
+    std::filesystem::path srdf_path = srdf_field->string();
+    if (srdf_path.is_relative()) srdf_path = std::filesystem::path(description_path).parent_path() / srdf_path;
+    if (!std::filesystem::exists(srdf_path)) srdf_field->fail("SRDF file '" + srdf_path.string() + "' does not exist");
+    robot.srdf_file = srdf_path.string();
+    for (const SrdfDisabledCollision& pair : loadSrdfDisabledCollisions(robot.srdf_file, robot))
+      robot.allowed_pairs.emplace_back(pair.link1, pair.link2);
   }
   root.finish();
   return robot;
