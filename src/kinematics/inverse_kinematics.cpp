@@ -1,7 +1,8 @@
 // Inverse kinematics in the spirit of TRAC-IK (REFERENCE §6): a damped-least-squares Newton
 // iteration (Levenberg-Marquardt damping, joint limits by clamping) from the seed, then, while it
 // stalls, NLopt SLSQP attempts (joint limits as bounds, analytic gradient -J^T e) interleaved
-// with Newton runs from random restarts, all within one time and attempt budget. TRAC-IK runs
+// with Newton runs from random restarts, all within one time and attempt budget; the time budget
+// is thread CPU time, so load on the machine does not change how much search a query gets. TRAC-IK runs
 // its two solvers concurrently; here they take turns on one thread, which keeps every answer a
 // deterministic function of the request when the attempt budget binds.
 
@@ -10,6 +11,7 @@
 #include "decant/core/error.hpp"
 #include "decant/core/logging.hpp"
 #include "decant/core/random.hpp"
+#include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 
 #include <nlopt.hpp>
@@ -98,7 +100,13 @@ struct IkSolver::Impl {
   bool withinTolerance(const Vec6& e) const {
     return e.head<3>().norm() <= request->position_tolerance && e.tail<3>().norm() <= request->rotation_tolerance;
   }
-  bool outOfTime() const { return Clock::now() >= deadline; }
+  /// True once the thread has used the request's timeout in CPU time. The thread's CPU time never
+  /// exceeds the wall time since the start, so the cheap steady clock answers "no" until the wall
+  /// deadline passes; only then is the CPU clock (a system call) read.
+  bool outOfTime() const {
+    if (Clock::now() < deadline) return false;
+    return threadCpuSeconds() >= cpu_deadline;
+  }
   /// Clamps q into the joint limits (continuous joints are left alone).
   void clampToLimits(Eigen::VectorXd& q) const {
     q = q.cwiseMax(model.lowerLimits()).cwiseMin(model.upperLimits());
@@ -132,7 +140,8 @@ struct IkSolver::Impl {
   // Per-query state, sized once so the Newton iteration allocates nothing.
   const IkRequest* request = nullptr;
   Pose target = Pose::Identity();
-  Clock::time_point deadline;
+  Clock::time_point deadline;  ///< Wall-clock start + timeout: no earlier can the CPU budget run out.
+  double cpu_deadline = 0.0;   ///< Thread CPU time at which the budget runs out [s].
   Eigen::VectorXd seed, q, trial, step, best_q, solution, closest, x_buffer;
   Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian;  ///< Weighted Jacobian at the accepted iterate.
   std::vector<double> x, lower, upper;
@@ -332,6 +341,7 @@ bool IkSolver::Impl::slsqp(const Eigen::VectorXd& start) {
 
 IkResult IkSolver::Impl::solve(const IkRequest& req) {
   const Clock::time_point started = Clock::now();
+  const double cpu_started = threadCpuSeconds();
   requireValidPose(req.target, "request.target");
   if (req.seed.size() != 0) model.requireConfiguration(req.seed, "request.seed");
   require(req.position_tolerance > 0.0, "request.position_tolerance", "must be positive");
@@ -343,6 +353,7 @@ IkResult IkSolver::Impl::solve(const IkRequest& req) {
   target = req.target;
   deadline = started + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(std::min(req.timeout, 1e9)));
+  cpu_deadline = cpu_started + std::min(req.timeout, 1e9);
   seed = req.seed.size() != 0 ? req.seed : model.midConfiguration();
   best_cost = kInfinity;
   best_q = seed;
@@ -360,6 +371,7 @@ IkResult IkSolver::Impl::solve(const IkRequest& req) {
     result.rotation_error = e.tail<3>().norm();
     result.iterations = iterations;
     result.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+    result.cpu_seconds = threadCpuSeconds() - cpu_started;
     request = nullptr;
     return result;
   };

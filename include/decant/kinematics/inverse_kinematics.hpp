@@ -36,7 +36,9 @@ struct IkRequest {
   Eigen::VectorXd seed;             ///< Start configuration (dof values); empty means mid-limits.
   double position_tolerance = 1e-5; ///< [m], norm of the position error.
   double rotation_tolerance = 1e-5; ///< [rad], norm of the rotation-vector error.
-  double timeout = 0.005;           ///< Wall-clock budget [s].
+  /// Time budget [s], in CPU time of the solving thread (CLOCK_THREAD_CPUTIME_ID), so a thread
+  /// descheduled on a busy machine loses no budget; wall time is only read while below it.
+  double timeout = 0.005;
   int max_attempts = 200;           ///< Budget in local solves (restarts included); bounds the work deterministically.
   std::uint64_t random_seed = 0;    ///< Seed of the restart stream.
   IkMode mode = IkMode::Speed;
@@ -54,6 +56,7 @@ struct IkResult {
   int attempts = 0;                 ///< Local solves started.
   int iterations = 0;               ///< Total iterations over all attempts.
   double seconds = 0.0;             ///< Wall time spent.
+  double cpu_seconds = 0.0;         ///< CPU time of the solving thread spent (what the timeout bounds).
   /// True when status is Solved.
   bool ok() const { return status == IkStatus::Solved; }
 };
