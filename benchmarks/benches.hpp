@@ -18,6 +18,7 @@ namespace decant::bench {
 /// Options of `decant bench ik`.
 struct IkBenchSettings {
   std::string robot = "iiwa14";      ///< --robot: a shipped robot or a .urdf file.
+  bool all_robots = false;           ///< --all-robots: every shipped robot, one report each.
   std::optional<std::string> base;   ///< --base LINK: the chain's first link (needed with a .urdf).
   std::optional<std::string> tip;    ///< --tip LINK: the chain's last link (needed with a .urdf).
   std::optional<long> samples;       ///< --samples N: random configurations.
