@@ -567,6 +567,20 @@ TEST(CollisionWorldShipped, DefaultSceneStartIsFree) {
                                                                      result.contacts[0].body_b);
 }
 
+TEST(CollisionWorldShipped, EveryDefaultSceneStartIsFree) {
+  const ModelLibrary library{DECANT_TEST_MODEL_DIR};
+  for (const std::string& name : library.sceneNames()) {
+    const SceneModel scene = library.scene(name);
+    CollisionWorld world(std::make_shared<const KinematicModel>(library.robot(scene.robot)));
+    world.addScene(scene, library);
+    world.setState(scene.initial_joints, library.robot(scene.robot).gripper->max_opening);
+    const CollisionResult result = world.check(withContacts());
+    EXPECT_FALSE(result.in_collision) << name << ": "
+                                      << (result.contacts.empty() ? std::string()
+                                                                  : result.contacts[0].body_a + " - " + result.contacts[0].body_b);
+  }
+}
+
 TEST(CollisionWorldShipped, ArmFoldedIntoTheTableHitsTheTable) {
   ShippedScene shipped;
   CollisionWorld world(shipped.model);

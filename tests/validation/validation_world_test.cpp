@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -442,6 +443,46 @@ TEST(ValidationWorldAgreement, AgreesWithFclOnTheDefaultScene) {
   // Both outcomes must occur, or agreement says nothing.
   EXPECT_GT(collide, kStates / 20);
   EXPECT_LT(collide, kStates - kStates / 20);
+}
+
+/// Contacts of a closed generated gripper around a box between its pads: both fingers must touch it.
+void expectFingersCloseOnTheBox(CollisionScene& world, const Eigen::VectorXd& q, const std::string& label) {
+  const GripperModel& gripper = *world.model().robot().gripper;
+  world.setState(q, gripper.max_opening);
+  EXPECT_FALSE(world.inCollision()) << label << ": open around the box";
+  world.setState(q, 0.0);
+  CollisionRequest request;
+  request.contacts = true;
+  request.max_contacts = 16;
+  const CollisionResult result = world.check(request);
+  ASSERT_TRUE(result.in_collision) << label << ": closed on the box";
+  std::set<std::string> fingers;
+  for (const Contact& contact : result.contacts)
+    for (const std::string& body : {contact.body_a, contact.body_b})
+      if (body == ParametricGripperNames::finger_left || body == ParametricGripperNames::finger_right) fingers.insert(body);
+  EXPECT_EQ(fingers.size(), 2u) << label << ": both generated fingers touch the box";
+}
+
+TEST(ValidationWorldAgreement, BothWorldsBuildTheGeneratedGripper) {
+  const ModelLibrary library(modelDir());
+  for (const std::string robot_name : {"ur5e", "panda"}) {
+    const SceneModel scene = library.scene(robot_name + "_default");
+    const auto model = std::make_shared<const KinematicModel>(library.robot(robot_name));
+    ASSERT_TRUE(model->robot().gripper && model->robot().gripper->parametric) << robot_name;
+    CollisionWorld fcl(model);
+    ValidationWorld bullet(model);
+    // A 4 cm box in the middle of the pads, clear of the palm (the world is empty otherwise).
+    fcl.setState(scene.initial_joints, model->robot().gripper->max_opening);
+    const Pose tool = fcl.linkPose(ParametricGripperNames::tool_frame);
+    EXPECT_TRUE(fcl.linkPose(ParametricGripperNames::finger_left).translation().allFinite());
+    CollisionShape box;
+    box.name = "box";
+    box.shape = Shape::box(0.015, 0.04, 0.02);
+    for (CollisionScene* world : std::initializer_list<CollisionScene*>{&fcl, &bullet}) {
+      world->addObject("between_pads", {box}, tool);
+      expectFingersCloseOnTheBox(*world, scene.initial_joints, robot_name + (world == &fcl ? " fcl" : " bullet"));
+    }
+  }
 }
 
 }  // namespace
