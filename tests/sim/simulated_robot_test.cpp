@@ -751,3 +751,62 @@ TEST(SimulatedRobot, MisuseNamesTheArgument) {
 
 }  // namespace
 }  // namespace decant
+
+namespace decant {
+namespace {
+
+// --- arms shipped without a hand, with the gripper the robot description generates ----------------
+
+/// Plans the default scene's grasp for `scene_name` and runs it on a simulated robot: open, path to
+/// the pre-grasp, straight approach, close. The generated fingers must close on the source.
+void graspWithTheGeneratedGripper(const std::string& scene_name) {
+  const SceneSetup scene(scene_name);
+  ASSERT_TRUE(scene.model->robot().gripper && scene.model->robot().gripper->parametric) << scene_name;
+  auto context = scene.context();
+  GraspRequest grasp_request;
+  grasp_request.stack.seed = 5;
+  const GraspPlan grasp = planInContext<GraspPlanner>(*context, grasp_request);
+  ASSERT_TRUE(grasp.ok()) << scene_name << ": " << grasp.report.message;
+
+  SimulatedRobotOptions options;
+  options.seed = 1;
+  const MaterialModel material = scene.library.material(scene.scene.material);
+  SimulatedRobot robot(scene.model, scene.situation, material, scene.scene.fill_mass, options);
+  ASSERT_TRUE(robot.moveGripper(grasp.approach_opening).ok);
+
+  PlannerContext path_context(scene.model);
+  path_context.setSituation(robot.currentSituation());
+  PathRequest path_request;
+  path_request.target = grasp.pregrasp_pose;
+  path_request.target_joints = grasp.approach_joints.front();  // where the planned approach starts
+  path_request.gripper_opening = robot.gripperOpening();
+  path_request.stack.seed = 3;
+  const PathPlan path = planInContext<PathPlanner>(path_context, path_request);
+  ASSERT_TRUE(path.ok()) << scene_name << ": " << path.report.message;
+  const MotionResult to_pregrasp = robot.executeTrajectory(path.trajectory);
+  ASSERT_TRUE(to_pregrasp.ok) << to_pregrasp.reason << " " << to_pregrasp.body_a << " " << to_pregrasp.body_b;
+  // The path may end at another IK solution of the pre-grasp than the planned approach's: then
+  // approach straight from where it ended (as straightTo does).
+  MotionResult approach;
+  if (robot.jointPositions().isApprox(grasp.approach.positions.front(), 1e-9)) {
+    approach = robot.executeTrajectory(grasp.approach);
+  } else {
+    path_context.setSituation(robot.currentSituation());
+    const IkResult ik = path_context.solveIk(grasp.grasp_pose, robot.jointPositions(), 7);
+    ASSERT_TRUE(ik.ok()) << scene_name;
+    approach = robot.executeTrajectory(line(robot.jointPositions(), ik.q, grasp.approach.duration()));
+  }
+  ASSERT_TRUE(approach.ok) << scene_name << ": " << approach.reason << " " << approach.body_a << " " << approach.body_b;
+  const MotionResult close = robot.moveGripper(grasp.close_opening);
+  ASSERT_TRUE(close.ok) << close.reason;
+  EXPECT_TRUE(robot.holding()) << scene_name;
+  EXPECT_NEAR(robot.gripperOpening(), scene.situation.source.graspable->width, 1e-12);
+  EXPECT_FALSE(robot.truth().collided);
+}
+
+TEST(SimulatedRobotGeneratedGripper, Ur5eGraspsTheSource) { graspWithTheGeneratedGripper("ur5e_default"); }
+
+TEST(SimulatedRobotGeneratedGripper, PandaGraspsTheSource) { graspWithTheGeneratedGripper("panda_default"); }
+
+}  // namespace
+}  // namespace decant
