@@ -1,6 +1,7 @@
 #include "decant/kinematics/kinematic_data.hpp"
 
 #include "decant/core/error.hpp"
+#include "decant/core/random.hpp"
 #include "decant/core/units.hpp"
 #include "test_robots.hpp"
 
@@ -81,6 +82,55 @@ TEST(ForwardKinematics, AgreesWithKdlOnShippedRobots) {
     const RobotModel robot = test::shippedRobot(name);
     const KDL::Chain chain = test::kdlChain(robot);
     expectFkMatchesKdl(KinematicModel(robot), chain, kFkSamples, 11);
+  }
+}
+
+/// The URDFs give pi/2 to 12 significant digits: the flange agrees with the exact table to this [m, 1].
+constexpr double kDhTolerance = 1e-10;
+
+/// Rotation about x by angle a as a homogeneous transform.
+Pose rotX(double a) { return Pose(Eigen::AngleAxisd(a, Vec3::UnitX())); }
+/// Rotation about z by angle a.
+Pose rotZ(double a) { return Pose(Eigen::AngleAxisd(a, Vec3::UnitZ())); }
+/// Translation along x and z.
+Pose shift(double x, double z) { return Pose(Eigen::Translation3d(x, 0.0, z)); }
+
+TEST(ForwardKinematics, Ur5eFlangeFollowsThePublishedDhParameters) {
+  // Universal Robots' UR5e DH table (standard DH: Rz(theta) Tz(d) Tx(a) Rx(alpha)).
+  const double d[6] = {0.1625, 0, 0, 0.1333, 0.0997, 0.0996};
+  const double a[6] = {0, -0.425, -0.3922, 0, 0, 0};
+  const double alpha[6] = {kPi / 2, 0, 0, kPi / 2, -kPi / 2, 0};
+  const KinematicModel model(test::shippedRobot("ur5e"));
+  KinematicData data(model);
+  RandomStream random(31);
+  for (int sample = 0; sample < 200; ++sample) {
+    const Eigen::VectorXd q = model.randomConfiguration(random);
+    Pose dh = Pose::Identity();
+    for (int i = 0; i < 6; ++i) dh = dh * rotZ(q[i]) * shift(a[i], d[i]) * rotX(alpha[i]);
+    forwardKinematics(model, data, q);
+    const Pose& flange = data.link_poses[static_cast<std::size_t>(model.robot().linkIndex("tool0"))];
+    ASSERT_LT((flange.matrix() - dh.matrix()).cwiseAbs().maxCoeff(), kDhTolerance) << "sample " << sample << "\n"
+                                                                              << flange.matrix() << "\n" << dh.matrix();
+  }
+}
+
+TEST(ForwardKinematics, PandaFlangeFollowsThePublishedModifiedDhParameters) {
+  // Franka's Panda table (modified DH: Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)), then the flange.
+  const double a[7] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
+  const double d[7] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
+  const double alpha[7] = {0, -kPi / 2, kPi / 2, kPi / 2, -kPi / 2, kPi / 2, kPi / 2};
+  const KinematicModel model(test::shippedRobot("panda"));
+  KinematicData data(model);
+  RandomStream random(32);
+  for (int sample = 0; sample < 200; ++sample) {
+    const Eigen::VectorXd q = model.randomConfiguration(random);
+    Pose dh = Pose::Identity();
+    for (int i = 0; i < 7; ++i) dh = dh * rotX(alpha[i]) * shift(a[i], 0.0) * rotZ(q[i]) * shift(0.0, d[i]);
+    dh = dh * shift(0.0, 0.107);
+    forwardKinematics(model, data, q);
+    const Pose& flange = data.link_poses[static_cast<std::size_t>(model.robot().linkIndex("panda_link8"))];
+    ASSERT_LT((flange.matrix() - dh.matrix()).cwiseAbs().maxCoeff(), kDhTolerance) << "sample " << sample << "\n"
+                                                                              << flange.matrix() << "\n" << dh.matrix();
   }
 }
 

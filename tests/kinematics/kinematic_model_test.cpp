@@ -16,17 +16,18 @@ namespace {
 using test::mixedArm;
 using test::shippedRobot;
 
-TEST(KinematicModel, ShippedRobotsHaveSevenJointArmsWithFiniteLimits) {
+TEST(KinematicModel, ShippedRobotsHaveSixOrSevenJointArmsWithFiniteLimits) {
   for (const char* name : test::kShippedRobots) {
     SCOPED_TRACE(name);
     const KinematicModel model(shippedRobot(name));
-    EXPECT_EQ(model.dof(), 7);
-    ASSERT_EQ(model.jointNames().size(), 7u);
+    const int dof = std::string(name) == "ur5e" ? 6 : 7;
+    EXPECT_EQ(model.dof(), dof);
+    ASSERT_EQ(model.jointNames().size(), static_cast<std::size_t>(dof));
     EXPECT_EQ(model.robot().linkIndex(model.robot().tip_link), model.tipLink());
     EXPECT_EQ(model.robot().linkIndex(model.robot().base_link), model.baseLink());
     // The arm variables are the lead's RobotModel::armJoints(), in order.
     const std::vector<int> arm = model.robot().armJoints();
-    ASSERT_EQ(arm.size(), 7u);
+    ASSERT_EQ(arm.size(), static_cast<std::size_t>(dof));
     for (std::size_t i = 0; i < arm.size(); ++i)
       EXPECT_EQ(model.jointNames()[i], model.robot().joints[static_cast<std::size_t>(arm[i])].name);
     // Every link except the base has exactly one step, parents first.

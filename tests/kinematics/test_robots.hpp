@@ -15,11 +15,12 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace decant::test {
 
 /// The shipped robots every kinematics test runs on.
-inline const char* const kShippedRobots[] = {"iiwa14", "pr2_left"};
+inline const char* const kShippedRobots[] = {"iiwa14", "pr2_left", "ur5e", "panda"};
 
 /// Loads models/robots/NAME.yaml from the source tree.
 inline RobotModel shippedRobot(const std::string& name) {
@@ -35,14 +36,40 @@ inline KDL::Chain kdlChainFromString(const std::string& urdf, const std::string&
   return chain;
 }
 
-/// The KDL chain of a robot loaded from a file (robot.source_file is the URDF path).
+/// A decant pose as a KDL frame.
+inline KDL::Frame toKdlFrame(const Pose& pose) {
+  KDL::Frame frame;
+  for (int r = 0; r < 3; ++r) {
+    frame.p(r) = pose.translation()[r];
+    for (int c = 0; c < 3; ++c) frame.M(r, c) = pose.linear()(r, c);
+  }
+  return frame;
+}
+
+/// The KDL chain of a robot loaded from a file (robot.source_file is the URDF path). A generated
+/// (parametric) gripper is not in the URDF: the chain then ends at its flange and the generated
+/// fixed joints up to the tool frame are appended from the model.
 inline KDL::Chain kdlChain(const RobotModel& robot) {
   KDL::Tree tree;
   if (!kdl_parser::treeFromFile(robot.source_file, tree))
     throw std::runtime_error("kdl_parser could not parse " + robot.source_file);
+  const bool generated = robot.gripper && robot.gripper->parametric && robot.tip_link == ParametricGripperNames::tool_frame;
+  const std::string urdf_tip = generated ? robot.gripper->parametric->flange : robot.tip_link;
   KDL::Chain chain;
-  if (!tree.getChain(robot.base_link, robot.tip_link, chain))
-    throw std::runtime_error("KDL has no chain " + robot.base_link + " -> " + robot.tip_link);
+  if (!tree.getChain(robot.base_link, urdf_tip, chain))
+    throw std::runtime_error("KDL has no chain " + robot.base_link + " -> " + urdf_tip);
+  if (!generated) return chain;
+  std::vector<int> joints;
+  for (int link = robot.linkIndex(robot.tip_link); robot.links[static_cast<std::size_t>(link)].name != urdf_tip;) {
+    const int joint = robot.links[static_cast<std::size_t>(link)].parent_joint;
+    joints.insert(joints.begin(), joint);
+    link = robot.joints[static_cast<std::size_t>(joint)].parent_link;
+  }
+  for (const int j : joints) {
+    const JointModel& joint = robot.joints[static_cast<std::size_t>(j)];
+    chain.addSegment(KDL::Segment(robot.links[static_cast<std::size_t>(joint.child_link)].name,
+                                  KDL::Joint(joint.name, KDL::Joint::None), toKdlFrame(joint.origin)));
+  }
   return chain;
 }
 

@@ -35,7 +35,7 @@ TEST(ModelLibrary, EveryShippedModelLoads) {
 TEST(ModelLibrary, ShipsTheRobotsScenesAndMaterialsTheIssueNames) {
   const auto& lib = shipped();
   const auto robots = lib.robotNames();
-  for (const std::string name : {"iiwa14", "pr2_left"}) {
+  for (const std::string name : {"iiwa14", "pr2_left", "ur5e", "panda"}) {
     EXPECT_NE(std::find(robots.begin(), robots.end(), name), robots.end()) << name;
     EXPECT_NO_THROW(lib.scene(name + "_default")) << name;
   }

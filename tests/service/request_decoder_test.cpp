@@ -587,11 +587,11 @@ TEST(RequestDecoder, ErrorsNameTheFieldAndTheReason) {
   expectRefused([&] { decoder().grasp(r); }, "situation.robot", "must be the scene's robot 'iiwa14'");
   r = sceneGrasp();
   r.mutable_situation()->set_scene("kitchen");
-  expectRefused([&] { decoder().grasp(r); }, "situation.scene", "unknown scene 'kitchen'; known: iiwa14_default, pr2_left_default");
+  expectRefused([&] { decoder().grasp(r); }, "situation.scene", "unknown scene 'kitchen'; known: iiwa14_default, panda_default, pr2_left_default, ur5e_default");
   r.clear_situation();
   *r.mutable_situation() = explicitSituation();
   r.mutable_situation()->set_robot("ur5");
-  expectRefused([&] { decoder().grasp(r); }, "situation.robot", "unknown robot 'ur5'; known: iiwa14, pr2_left");
+  expectRefused([&] { decoder().grasp(r); }, "situation.robot", "unknown robot 'ur5'; known: iiwa14, panda, pr2_left, ur5e");
   *r.mutable_situation() = explicitSituation();
   r.mutable_situation()->clear_table();
   expectRefused([&] { decoder().grasp(r); }, "situation.table", "is required without a scene");
@@ -678,8 +678,9 @@ TEST(RequestDecoder, SituationPathPrefixesEveryField) {
 
 TEST(ModelCatalog, ListsAndLooksUpTheShippedModels) {
   const ModelCatalog& c = catalog();
-  EXPECT_EQ(c.robotNames(), (std::vector<std::string>{"iiwa14", "pr2_left"}));
-  EXPECT_EQ(c.sceneNames(), (std::vector<std::string>{"iiwa14_default", "pr2_left_default"}));
+  EXPECT_EQ(c.robotNames(), (std::vector<std::string>{"iiwa14", "panda", "pr2_left", "ur5e"}));
+  EXPECT_EQ(c.sceneNames(),
+            (std::vector<std::string>{"iiwa14_default", "panda_default", "pr2_left_default", "ur5e_default"}));
   EXPECT_EQ(c.containerNames().size(), 20u);
   EXPECT_EQ(c.materialNames().size(), 8u);
   EXPECT_EQ(c.container("mug", "x").name, "mug");
