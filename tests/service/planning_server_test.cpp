@@ -238,9 +238,13 @@ TEST(PlanningServer, ListsTheShippedRobotsScenesContainersAndMaterials) {
   v1::ListRobotsResponse robots;
   grpc::Status status = s.stub->ListRobots(context().get(), v1::ListRobotsRequest(), &robots);
   ASSERT_TRUE(status.ok()) << describe(status);
-  ASSERT_EQ(robots.robots_size(), 2);
+  ASSERT_EQ(robots.robots_size(), 4);
   EXPECT_EQ(robots.robots(0).name(), "iiwa14");
-  EXPECT_EQ(robots.robots(1).name(), "pr2_left");
+  EXPECT_EQ(robots.robots(1).name(), "panda");
+  EXPECT_EQ(robots.robots(2).name(), "pr2_left");
+  EXPECT_EQ(robots.robots(3).name(), "ur5e");
+  EXPECT_EQ(robots.robots(3).joint_names_size(), 6);
+  EXPECT_EQ(robots.robots(3).tool_link(), "tool_frame");
   const v1::RobotInfo& iiwa = robots.robots(0);
   const auto model = catalog()->robot(kRobot, "robot");
   ASSERT_EQ(iiwa.joint_names_size(), 7);
@@ -254,9 +258,11 @@ TEST(PlanningServer, ListsTheShippedRobotsScenesContainersAndMaterials) {
   EXPECT_FALSE(iiwa.base_link().empty());
   EXPECT_FALSE(iiwa.tool_link().empty());
   EXPECT_LT(iiwa.gripper_min_opening(), iiwa.gripper_max_opening());
-  ASSERT_EQ(robots.scenes_size(), 2);
+  ASSERT_EQ(robots.scenes_size(), 4);
   EXPECT_EQ(robots.scenes(0), "iiwa14_default");
-  EXPECT_EQ(robots.scenes(1), "pr2_left_default");
+  EXPECT_EQ(robots.scenes(1), "panda_default");
+  EXPECT_EQ(robots.scenes(2), "pr2_left_default");
+  EXPECT_EQ(robots.scenes(3), "ur5e_default");
 
   v1::ListContainersResponse containers;
   status = s.stub->ListContainers(context().get(), v1::ListContainersRequest(), &containers);
