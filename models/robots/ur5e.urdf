@@ -3,7 +3,8 @@
      DH parameters (d1 = 0.1625, a2 = -0.425, a3 = -0.3922, d4 = 0.1333, d5 = 0.0997, d6 = 0.0996 m;
      alpha = pi/2, 0, 0, pi/2, -pi/2, 0), joint ranges of +-2 pi and the datasheet's joint speeds
      (180 deg/s) and link masses. Link frames are the DH frames, so the lateral shoulder and
-     elbow offsets of the real arm are folded into d4; the collision tubes lie in the DH plane.
+     elbow offsets of the real arm are folded into d4; the collision geometry puts the upper arm
+     tube 0.138 m to the side along the joint axes (as on the arm), the forearm in the DH plane.
      tool0 is the tool flange: z points out of it. Collision geometry is primitive only; a
      <collision> named "capsule" with a <cylinder> is a capsule (straight segment = cylinder
      length, hemispherical caps beyond each end). Inertials are solid-cylinder estimates. -->
@@ -23,16 +24,20 @@
     <axis xyz="0 0 1"/>
     <limit lower="-6.28318530718" upper="6.28318530718" effort="150" velocity="3.14159265359"/>
   </joint>
-  <!-- shoulder housing around the pan axis -->
+  <!-- shoulder housing around the pan axis and the shoulder-lift motor beside it -->
   <link name="shoulder_link">
     <inertial>
-      <origin xyz="0 0 0.135" rpy="0 0 0"/>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
       <mass value="3.761"/>
-      <inertia ixx="0.01044" ixy="0" ixz="0" iyy="0.01044" iyz="0" izz="0.00677"/>
+      <inertia ixx="0.01141" ixy="0" ixz="0" iyy="0.01141" iyz="0" izz="0.00677"/>
     </inertial>
     <collision name="capsule">
-      <origin xyz="0 0 0.135" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.06" length="0.07"/></geometry>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.08"/></geometry>
+    </collision>
+    <collision name="lift_motor">
+      <origin xyz="0 -0.07 0.1625" rpy="1.57079632679 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.14"/></geometry>
     </collision>
   </link>
   <joint name="shoulder_lift_joint" type="revolute">
@@ -42,16 +47,20 @@
     <axis xyz="0 0 1"/>
     <limit lower="-6.28318530718" upper="6.28318530718" effort="150" velocity="3.14159265359"/>
   </joint>
-  <!-- upper arm tube along -x to the elbow (0.425 m) -->
+  <!-- upper arm tube along -x to the elbow (0.425 m), 0.138 m along the joint axis as on the arm; elbow housing -->
   <link name="upper_arm_link">
     <inertial>
-      <origin xyz="-0.2125 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="-0.2125 0 0.138" rpy="0 1.57079632679 0"/>
       <mass value="8.058"/>
       <inertia ixx="0.09474" ixy="0" ixz="0" iyy="0.09474" iyz="0" izz="0.01219"/>
     </inertial>
     <collision name="capsule">
-      <origin xyz="-0.2125 0 0" rpy="0 1.57079632679 0"/>
+      <origin xyz="-0.2125 0 0.138" rpy="0 1.57079632679 0"/>
       <geometry><cylinder radius="0.055" length="0.29"/></geometry>
+    </collision>
+    <collision name="elbow">
+      <origin xyz="-0.425 0 0.07" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.14"/></geometry>
     </collision>
   </link>
   <joint name="elbow_joint" type="revolute">
