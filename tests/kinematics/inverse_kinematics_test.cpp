@@ -196,6 +196,24 @@ TEST(InverseKinematics, ReportsJointLimitsAndBudget) {
   EXPECT_EQ(result.attempts, 5);
 }
 
+TEST(InverseKinematics, TheTimeoutIsThreadCpuTime) {
+  // An orientation no configuration has, an attempt budget that cannot bind: the search runs
+  // until the thread has used the timeout in CPU time, and not much longer.
+  const KinematicModel model(parseUrdf(kOneJointUrdf, "one_joint.urdf", "base", "tip"));
+  IkSolver solver(model);
+  IkRequest request;
+  request.target = makePose(Vec3(0.3, 0.0, 0.0), Vec3(0.7, 0, 0));
+  request.timeout = 0.02;
+  request.max_attempts = 100000000;
+  request.classify_failure = false;
+  const IkResult result = solver.solve(request);
+  EXPECT_EQ(result.status, IkStatus::BudgetExhausted);
+  EXPECT_LT(result.attempts, request.max_attempts);
+  EXPECT_GE(result.cpu_seconds, request.timeout);
+  EXPECT_LT(result.cpu_seconds, request.timeout + 0.01);
+  EXPECT_LE(result.cpu_seconds, result.seconds + 1e-4);  // CPU time never runs ahead of wall time
+}
+
 TEST(InverseKinematics, RefusesBadRequestsNamingTheArgument) {
   const KinematicModel model(test::shippedRobot("iiwa14"));
   IkSolver solver(model);
