@@ -6,6 +6,8 @@ decant_layer(model
     yaml_reader.cpp
     robot_model.cpp
     container_model.cpp
+    container_writer.cpp
+    container_family.cpp
     inner_volume.cpp
     material_model.cpp
     scene_model.cpp
