@@ -3,10 +3,12 @@
 // the command files and benchmarks/benches.hpp), so `decant ... --help` is generated from them.
 
 #include "decant/core/error.hpp"
+#include "decant/model/container_family.hpp"
 #include "decant/model/model_error.hpp"
 #include "decant/model/model_library.hpp"
 
 #include "commands.hpp"
+#include "option_checks.hpp"
 
 #ifdef DECANT_WITH_BENCH
 #include "benches.hpp"
@@ -15,6 +17,9 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -29,13 +34,66 @@ constexpr int kExitModelError = 3;
 // ---------------------------------------------------------------------------------------------
 // `decant models`.
 
-/// Options of `decant models list|check`.
+/// Options of `decant models list|check|generate`.
 struct ModelsSettings {
-  std::string action;  ///< list or check (the subcommand given).
+  std::string action;  ///< list, check or generate (the subcommand given).
   std::string dir;     ///< --dir DIR (empty: $DECANT_MODEL_DIR, else the shipped models).
+  std::string family;  ///< generate --family NAME (a family or "all").
+  std::uint64_t seed = 0;  ///< generate --seed S.
+  long long count = 0;     ///< generate --count N.
+  std::string out;         ///< generate --out DIR.
 };
 
-/// Adds `decant models list|check` to `app`, their options bound to `settings`; returns `models`.
+/// "cup, mug, ..., plate or all": what --family accepts.
+std::string familyChoices() {
+  std::string list;
+  for (const decant::ContainerFamily f : decant::allContainerFamilies()) list += std::string(toString(f)) + ", ";
+  return list.substr(0, list.size() - 2) + " or all";
+}
+
+/// --family: a family's name or "all"; refuses others with the valid names listed.
+CLI::Validator familyName() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text == "all") return {};
+        for (const decant::ContainerFamily f : decant::allContainerFamilies())
+          if (text == toString(f)) return {};
+        return "unknown family '" + text + "'; expects " + familyChoices();
+      },
+      "");
+}
+
+/// --count: an integer in 1..kMaxGeneratedContainers.
+CLI::Validator generatedCount() {
+  const std::string what = "an integer in 1.." + std::to_string(decant::kMaxGeneratedContainers);
+  return CLI::Validator(
+      [what](std::string& text) -> std::string {
+        const std::optional<long long> value = decant::cli::readInteger(text);
+        if (!value || *value < 1 || *value > decant::kMaxGeneratedContainers) return "expects " + what + ", got '" + text + "'";
+        text = std::to_string(*value);
+        return {};
+      },
+      "");
+}
+
+/// Adds `decant models generate` under `models`, its options bound to `settings`.
+void addGenerateCommand(CLI::App& models, ModelsSettings& settings) {
+  CLI::App* command = models.add_subcommand(
+      "generate", "write containers of parametric kitchenware families (docs/model_formats.md \"Generated families\")");
+  command->add_option("--family", settings.family, "the family: " + familyChoices() + " (all: container i of family i mod 12)")
+      ->type_name("NAME")->required()->transform(familyName());
+  command->add_option("--seed", settings.seed,
+                      "seeds every draw; tests and tuning use seeds below 1000, benchmarks report on seeds from 1000")
+      ->type_name("S")->required()->transform(decant::cli::nonNegativeInteger());
+  command->add_option("--count", settings.count, "how many containers, 1.." + std::to_string(decant::kMaxGeneratedContainers))
+      ->type_name("N")->required()->transform(generatedCount());
+  command->add_option("--out", settings.out,
+                      "a models directory: writes OUT/containers/NAME.yaml, never over an existing file")
+      ->type_name("DIR")->required();
+  command->parse_complete_callback([&settings] { settings.action = "generate"; });
+}
+
+/// Adds `decant models list|check|generate` to `app`, their options bound to `settings`; returns `models`.
 CLI::App* addModelsCommand(CLI::App& app, ModelsSettings& settings) {
   CLI::App* models = app.add_subcommand("models", "the model files: robots, containers, materials and scenes");
   models->require_subcommand(0, 1);  // none: refused with the subcommands named
@@ -47,6 +105,7 @@ CLI::App* addModelsCommand(CLI::App& app, ModelsSettings& settings) {
   };
   action("list", "list the robots, containers, materials and scenes");
   action("check", "load and validate every model; exit 3 on the first bad one");
+  addGenerateCommand(*models, settings);
   return models;
 }
 
@@ -57,8 +116,26 @@ void printNames(std::ostream& out, const char* title, const std::vector<std::str
   out << '\n';
 }
 
-/// Lists the models, or loads and validates every one (ModelError, exit 3, on the first bad one).
+/// Generates the containers and writes them; a refused --out names the option.
+int runGenerate(const ModelsSettings& settings) {
+  const auto containers = decant::generateContainers(settings.family, settings.seed, settings.count);
+  std::vector<std::string> paths;
+  try {
+    paths = decant::writeGeneratedContainers(containers, settings.out);
+  } catch (const InvalidArgument& e) {
+    const std::string prefix = "argument '" + e.argument() + "': ";
+    const std::string message = e.what();
+    throw InvalidArgument("--out", message.compare(0, prefix.size(), prefix) == 0 ? message.substr(prefix.size()) : message);
+  }
+  std::cout << "wrote " << paths.size() << " containers (family " << settings.family << ", seed " << settings.seed
+            << ") to " << (std::filesystem::path(settings.out) / "containers").string() << '\n';
+  return 0;
+}
+
+/// Lists the models, loads and validates every one (ModelError, exit 3, on the first bad one), or
+/// generates containers.
 int runModels(const ModelsSettings& settings) {
+  if (settings.action == "generate") return runGenerate(settings);
   const decant::ModelLibrary library(settings.dir);
   if (settings.action == "list") {
     std::cout << "models directory: " << library.directory() << '\n';

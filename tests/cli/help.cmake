@@ -14,6 +14,22 @@ decant_cli_expect(cli.help_store_prune 0 "Usage: decant store prune.*--older-tha
 decant_cli_expect(cli.help_tactile_calibrate 0 "--method M:\\{seed,fingertip\\}.*default seed" tactile calibrate --help)
 decant_cli_expect(cli.help_serve 0 "Usage: decant serve.*--config FILE.*--workers N" serve --help)
 decant_cli_expect(cli.help_models_check 0 "Usage: decant models check.*--dir DIR" models check --help)
+decant_cli_expect(cli.help_models_generate 0
+  "Usage: decant models generate.*--family NAME REQUIRED.*--seed S REQUIRED.*--count N REQUIRED.*--out DIR REQUIRED"
+  models generate --help)
+decant_cli_expect(cli.generate_unknown_family 2
+  "argument '--family': unknown family 'teapot'; expects cup, mug, stemmed_glass, .*, plate or all"
+  models generate --family teapot --seed 1 --count 2 --out x)
+decant_cli_expect(cli.generate_count_zero 2 "argument '--count': expects an integer in 1..10000, got '0'"
+  models generate --family cup --seed 1 --count 0 --out x)
+decant_cli_expect(cli.generate_count_absurd 2 "argument '--count': expects an integer in 1..10000, got '1000000'"
+  models generate --family cup --seed 1 --count 1000000 --out x)
+decant_cli_expect(cli.generate_seed_sign 2 "argument '--seed': expects a non-negative integer, got '-3'"
+  models generate --family cup --seed -3 --count 2 --out x)
+decant_cli_expect(cli.generate_needs_out 2 "argument '--out': is required"
+  models generate --family cup --seed 1 --count 2)
+decant_cli_expect(cli.generate_out_unwritable 2 "argument '--out': cannot create '/proc/decant_no/containers'"
+  models generate --family cup --seed 1 --count 2 --out /proc/decant_no)
 decant_cli_expect(cli.no_arguments 2 "Usage: decant")
 decant_cli_expect(cli.unknown_command_named 2 "unknown command 'frobnicate'; expects serve, plan" frobnicate)
 decant_cli_expect(cli.plan_needs_planner 2 "argument 'plan': expects a planner: grasp, pour, path, regrasp or spreading" plan)
