@@ -20,6 +20,9 @@ constexpr double kFixedBelow = 1e15;
 /// Significant digits that always read back to the same double.
 constexpr int kMaxDigits = 17;
 
+/// Lines of the mouth's points are wrapped before this column.
+constexpr std::size_t kLineWidth = 100;
+
 /// Largest |R(2,0)| below which roll and yaw are recovered separately (away from pitch = +-pi/2).
 constexpr double kGimbalLimit = 1.0 - 1e-12;
 
@@ -137,8 +140,21 @@ std::string containerYaml(const ContainerModel& model, const ContainerYamlOption
     out << "  p2: " << vec3(model.graspable->p2, "graspable.p2") << '\n';
     out << "  width: " << number(model.graspable->width, "graspable.width") << '\n';
   }
-  out << "mouth:\n  points:\n";
-  for (const Vec3& p : model.mouth) out << "    - " << vec3(p, "mouth") << '\n';
+  // The mouth's points in one flow sequence, wrapped before kLineWidth columns like the shipped files.
+  out << "mouth:\n";
+  std::string line = "  points: [";
+  const std::string indent(line.size(), ' ');
+  for (std::size_t i = 0; i < model.mouth.size(); ++i) {
+    const std::string point = vec3(model.mouth[i], "mouth") + (i + 1 == model.mouth.size() ? "]" : ",");
+    if (line.size() + point.size() + 1 > kLineWidth && line != "  points: [") {
+      out << line << '\n';
+      line = indent;
+    } else if (line != "  points: [") {
+      line += ' ';
+    }
+    line += point;
+  }
+  out << line << '\n';
   out << "collision:\n";
   for (const CollisionShape& c : model.collision) {
     out << "  - {name: " << scalar(c.name) << ", " << shapeGeometry(c.shape)
