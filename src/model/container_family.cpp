@@ -314,7 +314,8 @@ public:
   void grasp(double z0, double z1, double width) {
     model.graspable = GraspCylinder{Vec3(0, 0, ql(z0)), Vec3(0, 0, ql(z1)), width};
   }
-  /// A round inner prism from `bottom` to `top` (container frame z) and the mouth's opening.
+  /// A round inner prism from `bottom` (the inside of the base) to `top` (the mouth), container
+  /// frame z, and the mouth's opening.
   void innerRound(double radius, double bottom, double top, double opening) {
     model.inner.radius = ql(radius);
     setInnerSpan(bottom, top, opening);
@@ -339,8 +340,8 @@ private:
     model.collision.push_back(c);
   }
   void setInnerSpan(double bottom, double top, double opening) {
-    (void)bottom;  // inner.bottom arrives with the stemmed glasses; until then the prism starts at 0
-    model.inner.height = ql(top);
+    model.inner.bottom = ql(bottom);
+    model.inner.height = ql(ql(top) - model.inner.bottom);
     model.inner.mouth_opening = ql(opening);
   }
 };

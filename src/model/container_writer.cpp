@@ -124,6 +124,8 @@ std::string containerYaml(const ContainerModel& model, const ContainerYamlOption
   if (model.name.empty()) throw InvalidArgument("model", "has no name");
   if (model.mouth.empty()) throw InvalidArgument("model", "has no mouth points");
   if (model.collision.empty()) throw InvalidArgument("model", "has no collision shapes");
+  if (!model.inner.profile.empty())
+    throw InvalidArgument("model", "has a revolved inner profile, which the explicit fields cannot hold");
   std::ostringstream out;
   if (!options.comment.empty()) {
     std::istringstream lines(options.comment);
@@ -174,6 +176,7 @@ std::string containerYaml(const ContainerModel& model, const ContainerYamlOption
     }
     out << "]\n";
   }
+  if (model.inner.bottom != 0.0) out << "  bottom: " << number(model.inner.bottom, "inner.bottom") << '\n';
   out << "  height: " << number(model.inner.height, "inner.height") << '\n';
   out << "  mouth_opening: " << number(model.inner.mouth_opening, "inner.mouth_opening") << '\n';
   return out.str();

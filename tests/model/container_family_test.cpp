@@ -34,11 +34,8 @@ double widthOf(const CollisionShape& s) {
   return s.shape.type == Shape::Type::Box ? s.shape.size.x() : 2.0 * s.shape.radius();
 }
 
-/// The inner prism's bottom (inner.bottom once the model has it).
-double innerBottom(const ContainerModel& c) {
-  (void)c;
-  return 0.0;
-}
+/// The inner prism's bottom.
+double innerBottom(const ContainerModel& c) { return c.inner.bottom; }
 
 /// The inner prism's axis-aligned bounds in the container frame.
 Eigen::AlignedBox3d innerBox(const ContainerModel& c) {
@@ -189,6 +186,31 @@ TEST(ContainerFamily, FamiliesHaveTheirParts) {
   }
 }
 
+TEST(ContainerFamily, StemmedGlassesRaiseTheirBowlAndAreHeldAtTheBowlOrTheStem) {
+  int at_stem = 0, at_bowl = 0;
+  for (std::uint64_t seed : kTestSeeds) {
+    for (int i = 0; i < kPerSeed; ++i) {
+      const ContainerModel c = generateContainer(ContainerFamily::StemmedGlass, seed, static_cast<std::uint64_t>(i)).model;
+      const CollisionShape* stem = shapeNamed(c, "stem");
+      const CollisionShape* bowl = shapeNamed(c, "body");
+      ASSERT_NE(stem, nullptr);
+      ASSERT_NE(shapeNamed(c, "foot"), nullptr);
+      const double stem_top = stem->origin.translation().z() + 0.5 * stem->shape.length();
+      EXPECT_GT(c.inner.bottom, stem_top) << c.name;  // the inner volume starts in the bowl, above its base
+      EXPECT_LE(c.inner.radius, bowl->shape.radius()) << c.name;
+      ASSERT_TRUE(c.graspable.has_value());
+      if (std::abs(c.graspable->width - 2.0 * stem->shape.radius()) < kTol) ++at_stem;
+      if (std::abs(c.graspable->width - 2.0 * bowl->shape.radius()) < kTol) ++at_bowl;
+      // Upright and full to the rim, it holds its capacity; the volume below the bowl is empty.
+      const InnerVolume volume(c);
+      EXPECT_NEAR(volume.volumeBelow(stem_top, Eigen::Matrix3d::Identity()), 0.0, 1e-12) << c.name;
+    }
+  }
+  EXPECT_GT(at_stem, 0);
+  EXPECT_GT(at_bowl, 0);
+  EXPECT_EQ(at_stem + at_bowl, static_cast<int>(std::size(kTestSeeds)) * kPerSeed);
+}
+
 TEST(ContainerFamily, RolesFollowTheFamilies) {
   int cup_receivers = 0, cups = 0;
   for (std::uint64_t seed : kTestSeeds)
@@ -268,13 +290,19 @@ void expectSameModel(const ContainerModel& a, const ContainerModel& b) {
   }
   EXPECT_EQ(a.inner.radius, b.inner.radius);
   EXPECT_EQ(a.inner.footprint, b.inner.footprint);
+  EXPECT_EQ(a.inner.bottom, b.inner.bottom);
   EXPECT_EQ(a.inner.height, b.inner.height);
   EXPECT_EQ(a.inner.mouth_opening, b.inner.mouth_opening);
 }
 
 TEST(ContainerWriter, ShippedAndGeneratedContainersRoundTrip) {
-  for (const ContainerModel& shipped : ModelLibrary(DECANT_TEST_MODEL_DIR).allContainers())
+  for (const ContainerModel& shipped : ModelLibrary(DECANT_TEST_MODEL_DIR).allContainers()) {
+    if (!shipped.inner.profile.empty()) {  // from `revolved`: refused, the explicit fields cannot hold it
+      EXPECT_THROW(containerYaml(shipped), InvalidArgument);
+      continue;
+    }
     expectSameModel(parseContainer(containerYaml(shipped), shipped.name + ".yaml"), shipped);
+  }
   for (const auto& g : generateContainers("all", 99, 24))
     expectSameModel(parseContainer(containerYaml(g.model, {"a comment\nover two lines", g.description}),
                                    g.model.name + ".yaml"),
