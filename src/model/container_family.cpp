@@ -547,10 +547,10 @@ void makeKettle(Draw& draw, Made& out) {
   out.b.cylinder("body", r, 0.0, body_h);
   out.b.cylinder("knob", knob_r, body_h, body_h + knob_h);
   out.b.box("handle", Vec3(-(r + handle_reach), -0.5 * handle_t, body_h - span), Vec3(-r, 0.5 * handle_t, body_h));
-  // The spout: a straight capsule from inside the wall low on +x to its tip, the cap's apex at the tip.
+  // The spout: a straight capsule from inside the wall low on +x to the tip, where the mouth is
+  // (inside the cap's sphere; the cap is the spout's lip).
   const Vec3 from(r - spout_r, 0.0, spout_base), tip(ql(r + reach), 0.0, spout_tip);
-  const Vec3 along = (tip - from).normalized();
-  out.b.capsule("spout", spout_r, from, tip - spout_r * along);
+  out.b.capsule("spout", spout_r, from, tip);
   const double mouth_r = ql(std::max(spout_r - kKettleSpoutWall, kKettleMinMouthRadius));
   out.b.circleMouth(tip.x(), 0, tip.z(), mouth_r, kSmallMouthSegments);
   out.b.innerRound(r - wall, base, spout_tip, 2.0 * mouth_r);  // water above the tip would run out

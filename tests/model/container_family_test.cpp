@@ -160,7 +160,10 @@ TEST(ContainerFamily, FamiliesHaveTheirParts) {
         const CollisionShape* spout = shapeNamed(c, "spout");
         ASSERT_NE(spout, nullptr);
         EXPECT_EQ(spout->shape.type, Shape::Type::Capsule);
-        EXPECT_TRUE(spout->shape.boundingBox(spout->origin).exteriorDistance(c.mouthCentre()) < 1e-3) << c.name;
+        // The mouth circle lies inside the capsule's end sphere (its segment ends at the tip).
+        const Vec3 axis = spout->origin.linear().col(2);
+        const Vec3 end = spout->origin.translation() + 0.5 * spout->shape.length() * axis;
+        for (const auto& p : c.mouth) EXPECT_LT((p - end).norm(), spout->shape.radius()) << c.name;
       }
       {  // jug: a lip 8-30 mm beyond the body on +x
         const ContainerModel c = generateContainer(ContainerFamily::Jug, seed, index).model;
