@@ -693,7 +693,9 @@ GeneratedContainer generateContainer(ContainerFamily family, std::uint64_t seed,
   e.make(draw, made);
   GeneratedContainer out;
   out.family = family;
-  out.description = (made.b.model.role == ContainerRole::Source ? "" : "receiver: ") + made.description;
+  // A family that is sometimes either says which this one is.
+  const bool mixed = e.ranges->source_share > 0.0 && e.ranges->source_share < 1.0;
+  out.description = (mixed && made.b.model.role == ContainerRole::Receiver ? "receiver: " : "") + made.description;
   ContainerYamlOptions options;
   options.comment = "Generated: family " + std::string(e.name) + ", seed " + std::to_string(seed) + ", container " +
                     std::to_string(index) + " (decant models generate; docs/model_formats.md \"Generated families\").";
