@@ -9,7 +9,8 @@ add_test(NAME cli.bad_models_dir COMMAND decant models check --dir /no/such/dir)
 set_tests_properties(cli.bad_models_dir PROPERTIES WILL_FAIL TRUE)
 # Generated containers (issue 18): written, checked, byte-identical on a rerun, never overwritten.
 add_test(NAME cli.models_generate COMMAND ${CMAKE_COMMAND} -DDECANT=$<TARGET_FILE:decant>
-  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/models_generate -P ${CMAKE_CURRENT_SOURCE_DIR}/models_generate.cmake)
+  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/models_generate -DDOCS=${PROJECT_SOURCE_DIR}/docs/model_formats.md
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/models_generate.cmake)
 set_tests_properties(cli.models_generate PROPERTIES PASS_REGULAR_EXPRESSION "models_generate: ok" TIMEOUT 120)
 if(DECANT_BUILD_BENCHMARKS)
   add_test(NAME cli.bench_unknown_option COMMAND decant bench ik --frobnicate)

@@ -2,8 +2,9 @@
 #   cmake -DDECANT=PATH -DWORK=DIR -P models_generate.cmake
 # 24 containers of every family go to WORK/a/containers/, `decant models check --dir WORK/a` loads
 # them; the same command into WORK/b gives byte-identical files; generating into WORK/a again is
-# refused (exit 2) without overwriting; --family mug names the same files as --family all does.
-foreach(var DECANT WORK)
+# refused (exit 2) without overwriting; --family mug names the same files as --family all does;
+# the example in DOCS (docs/model_formats.md) is what the generator writes today.
+foreach(var DECANT WORK DOCS)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "models_generate.cmake: give -D${var}=...")
   endif()
@@ -49,6 +50,14 @@ execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files "${WORK}/a/containers/
                 RESULT_VARIABLE differ)
 if(differ)
   message(FATAL_ERROR "mug_5_1.yaml differs between --family all and --family mug")
+endif()
+run(0 "wrote 1 containers" models generate --family stemmed_glass --seed 0 --count 1 --out "${WORK}/d")
+file(READ "${WORK}/d/containers/stemmed_glass_0_0.yaml" example)
+file(READ "${DOCS}" docs)
+string(FIND "${docs}" "${example}" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "${DOCS}'s example is not what `decant models generate --family stemmed_glass --seed 0 "
+                      "--count 1` writes now; replace it with:\n${example}")
 endif()
 file(REMOVE_RECURSE "${WORK}")
 message(STATUS "models_generate: ok")
