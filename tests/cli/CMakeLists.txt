@@ -98,6 +98,11 @@ if(DECANT_BUILD_BENCHMARKS)
     --trials 2 --episodes 1)
   set_tests_properties(cli.bench_success_models_folder PROPERTIES
     PASS_REGULAR_EXPRESSION "\"containers\": \\[{\"name\": \"[a-z_0-9]+\", \"role\": \"source\", \"feasible_scenes\": " TIMEOUT 300)
+  # Generated containers of every family (seed 7) through both benchmarks (issue 18).
+  add_test(NAME cli.bench_generated_containers COMMAND ${CMAKE_COMMAND} -DDECANT=$<TARGET_FILE:decant>
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/bench_generated -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_generated.cmake)
+  set_tests_properties(cli.bench_generated_containers PROPERTIES PASS_REGULAR_EXPRESSION "bench_generated: ok" TIMEOUT 300
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
 endif()
 # Help generated from the options' declarations, usage errors, and README's command list.
 include(${CMAKE_CURRENT_SOURCE_DIR}/help.cmake)
