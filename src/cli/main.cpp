@@ -69,7 +69,8 @@ CLI::Validator generatedCount() {
   return CLI::Validator(
       [what](std::string& text) -> std::string {
         const std::optional<long long> value = decant::cli::readInteger(text);
-        if (!value || *value < 1 || *value > decant::kMaxGeneratedContainers) return "expects " + what + ", got '" + text + "'";
+        if (!value || *value < 1 || *value > decant::kMaxGeneratedContainers)
+          return "expects " + what + ", got '" + text + "'";
         text = std::to_string(*value);
         return {};
       },
@@ -80,12 +81,14 @@ CLI::Validator generatedCount() {
 void addGenerateCommand(CLI::App& models, ModelsSettings& settings) {
   CLI::App* command = models.add_subcommand(
       "generate", "write containers of parametric kitchenware families (docs/model_formats.md \"Generated families\")");
-  command->add_option("--family", settings.family, "the family: " + familyChoices() + " (all: container i of family i mod 12)")
+  command->add_option("--family", settings.family,
+                      "the family: " + familyChoices() + " (all: container i of family i mod 12)")
       ->type_name("NAME")->required()->transform(familyName());
   command->add_option("--seed", settings.seed,
                       "seeds every draw; tests and tuning use seeds below 1000, benchmarks report on seeds from 1000")
       ->type_name("S")->required()->transform(decant::cli::nonNegativeInteger());
-  command->add_option("--count", settings.count, "how many containers, 1.." + std::to_string(decant::kMaxGeneratedContainers))
+  command->add_option("--count", settings.count,
+                      "how many containers, 1.." + std::to_string(decant::kMaxGeneratedContainers))
       ->type_name("N")->required()->transform(generatedCount());
   command->add_option("--out", settings.out,
                       "a models directory: writes OUT/containers/NAME.yaml, never over an existing file")
@@ -125,7 +128,8 @@ int runGenerate(const ModelsSettings& settings) {
   } catch (const InvalidArgument& e) {
     const std::string prefix = "argument '" + e.argument() + "': ";
     const std::string message = e.what();
-    throw InvalidArgument("--out", message.compare(0, prefix.size(), prefix) == 0 ? message.substr(prefix.size()) : message);
+    const bool named = message.compare(0, prefix.size(), prefix) == 0;
+    throw InvalidArgument("--out", named ? message.substr(prefix.size()) : message);
   }
   std::cout << "wrote " << paths.size() << " containers (family " << settings.family << ", seed " << settings.seed
             << ") to " << (std::filesystem::path(settings.out) / "containers").string() << '\n';

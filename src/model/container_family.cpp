@@ -42,8 +42,8 @@ constexpr int kLipMouthSegments = 32;
 struct Material {
   const char* name;  ///< For descriptions.
   double density;    ///< [kg/m^3].
-  Range wall;        ///< Side wall thickness [m].
-  Range base;        ///< Bottom thickness [m].
+  ClosedRange wall;        ///< Side wall thickness [m].
+  ClosedRange base;        ///< Bottom thickness [m].
 };
 
 /// Densities: soda-lime glass 2500, borosilicate 2230, stoneware 2300, porcelain 2400, PET 1380,
@@ -64,135 +64,135 @@ constexpr double kCartonBoardThickness = 0.5e-3;
 
 // Cup: tumblers and plastic cups, 65-90 mm wide, 80-140 mm tall (IKEA POKAL 35 cl 83 x 120 mm,
 // Duralex Picardie 25 cl 80 x 94 mm, 12 oz plastic cups 90 x 115 mm).
-constexpr Range kCupDiameter{0.065, 0.090};
-constexpr Range kCupHeight{0.080, 0.140};
+constexpr ClosedRange kCupDiameter{0.065, 0.090};
+constexpr ClosedRange kCupHeight{0.080, 0.140};
 constexpr Material kCupMaterials[] = {{"glass", kGlassDensity, {2.0e-3, 3.5e-3}, {4e-3, 10e-3}},
                                       {"plastic", kPolypropyleneDensity, {1.2e-3, 2.0e-3}, {1.5e-3, 3e-3}}};
-constexpr Range kCupPourDeg{40, 50};
+constexpr ClosedRange kCupPourDeg{40, 50};
 
 // Mug: standard mugs 76-92 mm wide, 85-110 mm tall, 250-450 g (catalogue 11 oz mug 82 x 95 mm);
 // handle 22-32 mm out from the body, 10-16 mm thick, over 55-75 % of the height.
-constexpr Range kMugDiameter{0.076, 0.092};
-constexpr Range kMugHeight{0.085, 0.110};
+constexpr ClosedRange kMugDiameter{0.076, 0.092};
+constexpr ClosedRange kMugHeight{0.085, 0.110};
 constexpr Material kMugMaterial{"ceramic", kStonewareDensity, {3.5e-3, 6e-3}, {5e-3, 8e-3}};
-constexpr Range kMugHandleReach{0.022, 0.032};
-constexpr Range kMugHandleThickness{0.010, 0.016};
-constexpr Range kMugHandleSpan{0.55, 0.75};  // share of the height
-constexpr Range kMugHandleTopGap{0.005, 0.015};
+constexpr ClosedRange kMugHandleReach{0.022, 0.032};
+constexpr ClosedRange kMugHandleThickness{0.010, 0.016};
+constexpr ClosedRange kMugHandleSpan{0.55, 0.75};  // share of the height
+constexpr ClosedRange kMugHandleTopGap{0.005, 0.015};
 /// Cross-section depth of a handle's loop [m] (its mass: loop length x thickness x this).
 constexpr double kHandleLoopDepth = 8e-3;
-constexpr Range kMugPourDeg{40, 50};
+constexpr ClosedRange kMugPourDeg{40, 50};
 
 // Stemmed glass: wine glasses and flutes 150-250 mm tall (Riedel Vinum Bordeaux 225 mm, Schott
 // Zwiesel flute 230 mm), bowl 55-100 mm wide, foot and stem 35-50 % of the height, stem 7-12 mm
 // thick, foot 60-90 mm wide.
-constexpr Range kGlassHeight{0.150, 0.250};
-constexpr Range kGlassBowlDiameter{0.055, 0.100};
-constexpr Range kGlassStemShare{0.35, 0.50};
-constexpr Range kGlassStemRadius{0.0035, 0.006};
-constexpr Range kGlassFootRadius{0.030, 0.045};
-constexpr Range kGlassFootThickness{0.003, 0.006};
+constexpr ClosedRange kGlassHeight{0.150, 0.250};
+constexpr ClosedRange kGlassBowlDiameter{0.055, 0.100};
+constexpr ClosedRange kGlassStemShare{0.35, 0.50};
+constexpr ClosedRange kGlassStemRadius{0.0035, 0.006};
+constexpr ClosedRange kGlassFootRadius{0.030, 0.045};
+constexpr ClosedRange kGlassFootThickness{0.003, 0.006};
 constexpr Material kGlassMaterial{"glass", kGlassDensity, {1.2e-3, 2.0e-3}, {4e-3, 8e-3}};
-constexpr Range kGlassPourDeg{40, 50};
+constexpr ClosedRange kGlassPourDeg{40, 50};
 
 // Bottle: 0.33-1.5 l, 55-95 mm wide, 180-330 mm tall (0.5 l PET water 65 x 205 mm, 0.75 l
 // Bordeaux wine 76 x 300 mm, 0.33 l beer 60 x 230 mm, 1.5 l PET 90 x 320 mm); body 55-70 % of the
 // height, shoulder 12-20 %, the neck the rest; neck 25-38 mm wide (28 mm PCO, 29 mm wine, 38 mm
 // juice finishes) with a 2.5-4.5 mm thick finish.
-constexpr Range kBottleDiameter{0.055, 0.095};
-constexpr Range kBottleHeight{0.180, 0.330};
-constexpr Range kBottleBodyShare{0.55, 0.70};
-constexpr Range kBottleShoulderShare{0.12, 0.20};
-constexpr Range kBottleNeckRadius{0.0125, 0.019};
-constexpr Range kBottleFinishWall{0.0025, 0.0045};
+constexpr ClosedRange kBottleDiameter{0.055, 0.095};
+constexpr ClosedRange kBottleHeight{0.180, 0.330};
+constexpr ClosedRange kBottleBodyShare{0.55, 0.70};
+constexpr ClosedRange kBottleShoulderShare{0.12, 0.20};
+constexpr ClosedRange kBottleNeckRadius{0.0125, 0.019};
+constexpr ClosedRange kBottleFinishWall{0.0025, 0.0045};
 constexpr Material kBottleMaterials[] = {{"PET", kPetDensity, {0.30e-3, 0.45e-3}, {0.8e-3, 1.5e-3}},
                                          {"glass", kGlassDensity, {2.5e-3, 4.0e-3}, {5e-3, 8e-3}}};
-constexpr Range kBottlePourDeg{55, 70};
+constexpr ClosedRange kBottlePourDeg{55, 70};
 
 // Pourer: oil and vinegar cruets, syrup and sauce dispensers with a spout off the axis: body
 // 60-95 mm wide, 100-200 mm tall, a lid 12-25 mm tall, a spout 10-18 mm wide and 12-40 mm tall
 // whose axis is 13-40 mm off the body's.
-constexpr Range kPourerDiameter{0.060, 0.095};
-constexpr Range kPourerBodyHeight{0.100, 0.200};
-constexpr Range kPourerLidHeight{0.012, 0.025};
-constexpr Range kPourerSpoutRadius{0.005, 0.009};
-constexpr Range kPourerSpoutLength{0.012, 0.040};
-constexpr Range kPourerSpoutOffset{0.013, 0.040};
+constexpr ClosedRange kPourerDiameter{0.060, 0.095};
+constexpr ClosedRange kPourerBodyHeight{0.100, 0.200};
+constexpr ClosedRange kPourerLidHeight{0.012, 0.025};
+constexpr ClosedRange kPourerSpoutRadius{0.005, 0.009};
+constexpr ClosedRange kPourerSpoutLength{0.012, 0.040};
+constexpr ClosedRange kPourerSpoutOffset{0.013, 0.040};
 constexpr double kPourerSpoutWall = 1.5e-3;
 constexpr double kPourerLidWall = 2e-3;
 constexpr Material kPourerMaterials[] = {{"glass", kGlassDensity, {2.5e-3, 3.5e-3}, {4e-3, 7e-3}},
                                          {"plastic", kHdpeDensity, {0.6e-3, 1.0e-3}, {1.0e-3, 1.5e-3}}};
-constexpr Range kPourerPourDeg{50, 65};
+constexpr ClosedRange kPourerPourDeg{50, 65};
 
 // Carton: gable-top cartons 0.25-2 l (Tetra Rex 1 l: 70 x 70 x 195 mm body under a 35 mm gable;
 // 2 l: 95 x 95 mm), square side 55-95 mm, body 1.8-2.8 sides tall (at most 250 mm), a 6-10 mm
 // sealing fin on the ridge, a screw cap 24-32 mm wide on the +x slope, a quarter side off the axis.
-constexpr Range kCartonSide{0.055, 0.095};
-constexpr Range kCartonBodyRatio{1.8, 2.8};
+constexpr ClosedRange kCartonSide{0.055, 0.095};
+constexpr ClosedRange kCartonBodyRatio{1.8, 2.8};
 constexpr double kCartonMaxBodyHeight = 0.250;
-constexpr Range kCartonFinHeight{0.006, 0.010};
+constexpr ClosedRange kCartonFinHeight{0.006, 0.010};
 constexpr double kCartonFinThickness = 0.004;
-constexpr Range kCartonCapRadius{0.012, 0.016};
-constexpr Range kCartonCapRise{0.006, 0.012};  // above the slope's highest point under the cap
+constexpr ClosedRange kCartonCapRadius{0.012, 0.016};
+constexpr ClosedRange kCartonCapRise{0.006, 0.012};  // above the slope's highest point under the cap
 constexpr double kCartonCapWall = 3.5e-3;
-constexpr Range kCartonCapMass{0.002, 0.004};
-constexpr Range kCartonPourDeg{50, 60};
+constexpr ClosedRange kCartonCapMass{0.002, 0.004};
+constexpr ClosedRange kCartonPourDeg{50, 60};
 
 // Jug: measuring jugs and pitchers 0.5-2 l, 80-140 mm wide, 110-230 mm tall, a pouring lip
 // reaching 8-30 mm beyond the body over a 35-50 degree half-angle, the handle opposite.
-constexpr Range kJugDiameter{0.080, 0.140};
-constexpr Range kJugHeight{0.110, 0.230};
-constexpr Range kJugLipReach{0.008, 0.030};
-constexpr Range kJugLipHalfAngleDeg{35, 50};
+constexpr ClosedRange kJugDiameter{0.080, 0.140};
+constexpr ClosedRange kJugHeight{0.110, 0.230};
+constexpr ClosedRange kJugLipReach{0.008, 0.030};
+constexpr ClosedRange kJugLipHalfAngleDeg{35, 50};
 constexpr double kJugLipThickness = 0.010;
-constexpr Range kJugHandleReach{0.025, 0.045};
-constexpr Range kJugHandleThickness{0.015, 0.025};
-constexpr Range kJugHandleSpan{0.55, 0.75};
+constexpr ClosedRange kJugHandleReach{0.025, 0.045};
+constexpr ClosedRange kJugHandleThickness{0.015, 0.025};
+constexpr ClosedRange kJugHandleSpan{0.55, 0.75};
 constexpr double kJugHandleTop = 0.92;  // share of the height
 constexpr Material kJugMaterials[] = {{"plastic", kPolypropyleneDensity, {1.5e-3, 2.5e-3}, {2e-3, 3e-3}},
                                       {"glass", kBorosilicateDensity, {2.5e-3, 4.0e-3}, {4e-3, 7e-3}}};
-constexpr Range kJugPourDeg{35, 45};
+constexpr ClosedRange kJugPourDeg{35, 45};
 
 // Kettle: stovetop and gooseneck kettles 0.6-2 l, 100-180 mm wide, body 110-190 mm tall, a lid
 // knob 20-36 mm wide and 15-25 mm tall, a spout 10-24 mm thick rising from 12-30 % of the height
 // to a tip at 80-95 % that reaches 40-140 mm beyond the body (Hario Buono: ~110 mm), the handle
 // opposite reaching 30-55 mm out.
-constexpr Range kKettleDiameter{0.100, 0.180};
-constexpr Range kKettleBodyHeight{0.110, 0.190};
-constexpr Range kKettleKnobRadius{0.010, 0.018};
-constexpr Range kKettleKnobHeight{0.015, 0.025};
-constexpr Range kKettleSpoutRadius{0.005, 0.012};
-constexpr Range kKettleSpoutBase{0.12, 0.30};  // share of the body height
-constexpr Range kKettleSpoutTip{0.80, 0.95};
-constexpr Range kKettleSpoutReach{0.040, 0.140};
+constexpr ClosedRange kKettleDiameter{0.100, 0.180};
+constexpr ClosedRange kKettleBodyHeight{0.110, 0.190};
+constexpr ClosedRange kKettleKnobRadius{0.010, 0.018};
+constexpr ClosedRange kKettleKnobHeight{0.015, 0.025};
+constexpr ClosedRange kKettleSpoutRadius{0.005, 0.012};
+constexpr ClosedRange kKettleSpoutBase{0.12, 0.30};  // share of the body height
+constexpr ClosedRange kKettleSpoutTip{0.80, 0.95};
+constexpr ClosedRange kKettleSpoutReach{0.040, 0.140};
 constexpr double kKettleSpoutWall = 1.2e-3;
 constexpr double kKettleMinMouthRadius = 3e-3;
-constexpr Range kKettleHandleReach{0.030, 0.055};
-constexpr Range kKettleHandleThickness{0.018, 0.025};
-constexpr Range kKettleHandleSpan{0.55, 0.70};
+constexpr ClosedRange kKettleHandleReach{0.030, 0.055};
+constexpr ClosedRange kKettleHandleThickness{0.018, 0.025};
+constexpr ClosedRange kKettleHandleSpan{0.55, 0.70};
 constexpr double kKettleHandleDensity = 1300.0;  // phenolic resin
 constexpr double kKettleHandleLoopDepth = 12e-3;
 constexpr Material kKettleMaterial{"stainless steel", kSteelDensity, {0.5e-3, 0.8e-3}, {1.0e-3, 2.5e-3}};
-constexpr Range kKettlePourDeg{25, 40};
+constexpr ClosedRange kKettlePourDeg{25, 40};
 
 // Jar: jam, mason and coffee jars, 60-110 mm wide, 70-180 mm tall (370 ml jam jar 72 x 110 mm,
 // Ball pint 87 x 132 mm, 200 g coffee jar 90 x 160 mm), a threaded finish 10-20 mm tall and
 // 78-92 % of the body wide.
-constexpr Range kJarDiameter{0.060, 0.110};
-constexpr Range kJarHeight{0.070, 0.180};
-constexpr Range kJarNeckHeight{0.010, 0.020};
-constexpr Range kJarNeckShare{0.78, 0.92};
-constexpr Range kJarFinishWall{0.0025, 0.004};
+constexpr ClosedRange kJarDiameter{0.060, 0.110};
+constexpr ClosedRange kJarHeight{0.070, 0.180};
+constexpr ClosedRange kJarNeckHeight{0.010, 0.020};
+constexpr ClosedRange kJarNeckShare{0.78, 0.92};
+constexpr ClosedRange kJarFinishWall{0.0025, 0.004};
 constexpr Material kJarMaterials[] = {{"glass", kGlassDensity, {3.0e-3, 5.0e-3}, {5e-3, 8e-3}},
                                       {"PET", kPetDensity, {0.5e-3, 0.8e-3}, {1.0e-3, 1.5e-3}}};
-constexpr Range kJarPourDeg{40, 55};
+constexpr ClosedRange kJarPourDeg{40, 55};
 
 // Bowl: dessert to serving bowls 120-240 mm across the rim, 32-48 % as tall as wide (cereal
 // bowl 150 x 65 mm), a foot 45-60 % of the rim wide and 6-12 mm tall.
-constexpr Range kBowlDiameter{0.120, 0.240};
-constexpr Range kBowlHeightRatio{0.32, 0.48};
-constexpr Range kBowlFootShare{0.45, 0.60};
-constexpr Range kBowlFootHeight{0.006, 0.012};
+constexpr ClosedRange kBowlDiameter{0.120, 0.240};
+constexpr ClosedRange kBowlHeightRatio{0.32, 0.48};
+constexpr ClosedRange kBowlFootShare{0.45, 0.60};
+constexpr ClosedRange kBowlFootHeight{0.006, 0.012};
 constexpr double kBowlFootWall = 5e-3;
 constexpr Material kBowlMaterials[] = {{"ceramic", kStonewareDensity, {4e-3, 6e-3}, {4e-3, 6e-3}},
                                        {"glass", kGlassDensity, {3.5e-3, 5e-3}, {3.5e-3, 5e-3}}};
@@ -200,19 +200,19 @@ constexpr Material kBowlMaterials[] = {{"ceramic", kStonewareDensity, {4e-3, 6e-
 // Tray: baking trays and sheet pans 220-420 mm long (eighth sheet 250 x 170, quarter sheet
 // 330 x 230 x 25 mm, baking tray 300 x 200 x 35 mm), 60-80 % as wide (at least 150 mm), 20-50 mm
 // tall; collision walls at least 2 mm thick.
-constexpr Range kTrayLength{0.220, 0.420};
-constexpr Range kTrayWidthRatio{0.60, 0.80};
+constexpr ClosedRange kTrayLength{0.220, 0.420};
+constexpr ClosedRange kTrayWidthRatio{0.60, 0.80};
 constexpr double kTrayMinWidth = 0.150;
-constexpr Range kTrayHeight{0.020, 0.050};
+constexpr ClosedRange kTrayHeight{0.020, 0.050};
 constexpr double kTrayMinCollisionWall = 2e-3;
 constexpr Material kTrayMaterials[] = {{"aluminium", kAluminiumDensity, {0.8e-3, 1.5e-3}, {0.8e-3, 1.5e-3}},
                                        {"steel", kSteelDensity, {0.5e-3, 0.8e-3}, {0.5e-3, 0.8e-3}}};
 
 // Plate: side to charger plates 170-300 mm wide, 15-32 mm tall (dinner plate 270 x 25 mm), a flat
 // well 62-80 % of the width; porcelain 4-7 mm thick, rim and foot adding 15 % to the disc's mass.
-constexpr Range kPlateDiameter{0.170, 0.300};
-constexpr Range kPlateHeight{0.015, 0.032};
-constexpr Range kPlateWellShare{0.62, 0.80};
+constexpr ClosedRange kPlateDiameter{0.170, 0.300};
+constexpr ClosedRange kPlateHeight{0.015, 0.032};
+constexpr ClosedRange kPlateWellShare{0.62, 0.80};
 constexpr Material kPlateMaterial{"porcelain", kPorcelainDensity, {4e-3, 7e-3}, {4e-3, 7e-3}};
 constexpr double kPlateShapeFactor = 1.15;
 
@@ -252,22 +252,23 @@ class Draw {
 public:
   explicit Draw(RandomStream& stream) : stream_(stream) {}
   /// Uniform in [range.lo, range.hi].
-  double operator()(const Range& range) { return range.lo + (range.hi - range.lo) * stream_.uniform(); }
+  double operator()(const ClosedRange& range) { return range.lo + (range.hi - range.lo) * stream_.uniform(); }
   /// A length uniform in `range`, rounded to 1 / kLengthSteps (and kept inside it).
-  double length(const Range& range) { return std::clamp(ql((*this)(range)), range.lo, range.hi); }
+  double length(const ClosedRange& range) { return std::clamp(ql((*this)(range)), range.lo, range.hi); }
   /// Half of a length uniform in `range`, rounded to 1 / kLengthSteps (the length, twice it, stays inside).
-  double half(const Range& range) {
+  double half(const ClosedRange& range) {
     return std::clamp(ql(0.5 * (*this)(range)), std::ceil(0.5 * range.lo * kLengthSteps) / kLengthSteps,
                       std::floor(0.5 * range.hi * kLengthSteps) / kLengthSteps);
   }
   /// True with probability p.
   bool chance(double p) { return stream_.uniform() < p; }
   /// An integer number of degrees uniform in `range` (inclusive).
-  double degrees(const Range& range) {
+  double degrees(const ClosedRange& range) {
     const auto lo = static_cast<long long>(std::ceil(range.lo)), hi = static_cast<long long>(std::floor(range.hi));
-    return static_cast<double>(lo + static_cast<long long>(stream_.uniformIndex(static_cast<std::uint64_t>(hi - lo + 1))));
+    const auto pick = stream_.uniformIndex(static_cast<std::uint64_t>(hi - lo + 1));
+    return static_cast<double>(lo + static_cast<long long>(pick));
   }
-  /// One of `n` materials.
+  /// One of the N materials, uniformly.
   template <std::size_t N>
   const Material& material(const Material (&materials)[N]) {
     return materials[stream_.uniformIndex(N)];
@@ -285,7 +286,8 @@ public:
   /// A cylinder along z from z0 to z1 with its axis at (x, y).
   void cylinder(const std::string& name, double radius, double z0, double z1, double x = 0.0, double y = 0.0) {
     z0 = ql(z0), z1 = ql(z1);
-    add(name, Shape::cylinder(ql(radius), ql(z1 - z0)), Vec3(ql(x), ql(y), 0.5 * (z0 + z1)), Eigen::Matrix3d::Identity());
+    add(name, Shape::cylinder(ql(radius), ql(z1 - z0)), Vec3(ql(x), ql(y), 0.5 * (z0 + z1)),
+        Eigen::Matrix3d::Identity());
   }
   /// A box with the given corner ranges.
   void box(const std::string& name, const Vec3& lo, const Vec3& hi) {
@@ -326,7 +328,7 @@ public:
     model.inner.footprint = std::move(footprint);
     setInnerSpan(bottom, top, opening);
   }
-  /// The empty mass, rounded to kMassQuantum.
+  /// The empty mass, rounded to 1 / kMassSteps.
   void mass(double kilograms) { model.empty_mass = std::round(kilograms * kMassSteps) / kMassSteps; }
 
 private:
@@ -459,7 +461,7 @@ void makePourer(Draw& draw, Made& out) {
   const double r = draw.half(kPourerDiameter), body_h = draw.length(kPourerBodyHeight);
   const double lid_h = draw.length(kPourerLidHeight);
   const double spout_r = draw.length(kPourerSpoutRadius), spout_len = draw.length(kPourerSpoutLength);
-  const double offset = draw.length(Range{kPourerSpoutOffset.lo, std::min(kPourerSpoutOffset.hi, r - spout_r)});
+  const double offset = draw.length(ClosedRange{kPourerSpoutOffset.lo, std::min(kPourerSpoutOffset.hi, r - spout_r)});
   const double wall = draw(m.wall), base = draw(m.base);
   out.b.model.initial_pouring_angle = deg2rad(draw.degrees(kPourerPourDeg));
   const double lid_top = body_h + lid_h, top = lid_top + spout_len;
@@ -489,7 +491,8 @@ void makeCarton(Draw& draw, Made& out) {
   // The gable: a square prism along y turned 45 degrees about y; its upper half is the roof.
   out.b.rotatedBox("gable", Vec3(s / std::sqrt(2.0), s, s / std::sqrt(2.0)), Vec3(0, 0, body_h),
                    rpyToMatrix(Vec3(0.0, 0.25 * kPi, 0.0)));
-  out.b.box("fin", Vec3(-0.5 * kCartonFinThickness, -half, ridge - 0.5 * fin_h), Vec3(0.5 * kCartonFinThickness, half, ridge + fin_h));
+  out.b.box("fin", Vec3(-0.5 * kCartonFinThickness, -half, ridge - 0.5 * fin_h),
+            Vec3(0.5 * kCartonFinThickness, half, ridge + fin_h));
   // The cap on the +x slope (z = ridge - x), a quarter side off the axis.
   const double x = ql(0.25 * s);
   const double cap_bottom = ridge - (x + cap_r), cap_top = ql(ridge - (x - cap_r) + cap_rise);
@@ -516,9 +519,11 @@ void makeJug(Draw& draw, Made& out) {
   const double ri = ql(r - wall), tip = r + reach;
   out.b.cylinder("body", r, 0.0, h);
   const double lip_half_width = ri * std::sin(half_angle);
-  out.b.box("spout", Vec3(ri * std::cos(half_angle), -lip_half_width, h - kJugLipThickness), Vec3(tip, lip_half_width, h));
+  out.b.box("spout", Vec3(ri * std::cos(half_angle), -lip_half_width, h - kJugLipThickness),
+            Vec3(tip, lip_half_width, h));
   const double handle_top = ql(kJugHandleTop * h);
-  out.b.box("handle", Vec3(-(r + handle_reach), -0.5 * handle_t, handle_top - span), Vec3(-r, 0.5 * handle_t, handle_top));
+  out.b.box("handle", Vec3(-(r + handle_reach), -0.5 * handle_t, handle_top - span),
+            Vec3(-r, 0.5 * handle_t, handle_top));
   // The rim circle swelling into the lip: radius ri + (tip - ri) cos^2(pi/2 phi/half_angle) near +x.
   for (int i = 0; i < kLipMouthSegments; ++i) {
     const double phi = 2.0 * kPi * i / kLipMouthSegments, wrapped = phi > kPi ? phi - 2.0 * kPi : phi;
@@ -737,8 +742,8 @@ std::vector<std::string> writeGeneratedContainers(const std::vector<GeneratedCon
     if (!names.insert(c.model.name).second)
       throw InvalidArgument("containers", "name '" + c.model.name + "' is given twice");
     if (fs::exists(file, error))
-      throw InvalidArgument("directory", "'" + file.string() +
-                                             "' exists; files are never overwritten (remove them, or write to a new folder)");
+      throw InvalidArgument("directory", "'" + file.string() + "' exists; files are never overwritten " +
+                                             "(remove them, or write to a new folder)");
     paths.push_back(file.string());
   }
   for (std::size_t i = 0; i < containers.size(); ++i) {

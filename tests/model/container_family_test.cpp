@@ -193,7 +193,8 @@ TEST(ContainerFamily, StemmedGlassesRaiseTheirBowlAndAreHeldAtTheBowlOrTheStem) 
   int at_stem = 0, at_bowl = 0;
   for (std::uint64_t seed : kTestSeeds) {
     for (int i = 0; i < kPerSeed; ++i) {
-      const ContainerModel c = generateContainer(ContainerFamily::StemmedGlass, seed, static_cast<std::uint64_t>(i)).model;
+      const auto index = static_cast<std::uint64_t>(i);
+      const ContainerModel c = generateContainer(ContainerFamily::StemmedGlass, seed, index).model;
       const CollisionShape* stem = shapeNamed(c, "stem");
       const CollisionShape* bowl = shapeNamed(c, "body");
       ASSERT_NE(stem, nullptr);

@@ -24,7 +24,7 @@ const char* toString(ContainerFamily family);
 ContainerFamily containerFamilyFromName(const std::string& name);
 
 /// A closed interval [lo, hi].
-struct Range {
+struct ClosedRange {
   double lo = 0.0;  ///< Lower end.
   double hi = 0.0;  ///< Upper end.
   /// True when lo <= value <= hi.
@@ -34,9 +34,9 @@ struct Range {
 /// The documented bounds every container of a family keeps (docs/model_formats.md); the family's
 /// other parameters are named constants in container_family.cpp, documented beside these.
 struct FamilyRanges {
-  Range width;          ///< Outer width of the collision shape named "body" (diameter, box x size) [m].
-  Range height;         ///< Overall height: the top of the collision bounding box [m].
-  Range mass;           ///< empty_mass [kg].
+  ClosedRange width;    ///< Outer width of the collision shape named "body" (diameter, box x size) [m].
+  ClosedRange height;   ///< Overall height: the top of the collision bounding box [m].
+  ClosedRange mass;     ///< empty_mass [kg].
   double source_share;  ///< Probability that a container is a source (1: always, 0: always a receiver).
 };
 /// The documented bounds of `family`.

@@ -17,10 +17,10 @@ struct ContainerYamlOptions {
 };
 
 /// The YAML text of `model` (name, role, description, empty_mass, initial_pouring_angle_deg,
-/// graspable when present, mouth points, collision, inner with its bottom when raised); throws InvalidArgument("model", ...)
-/// for a model parseContainer would refuse in ways the writer can see (no name, empty mouth or
-/// collision, a non-finite number) and for one read from `revolved` (its inner profile has no
-/// explicit field).
+/// graspable when present, mouth points, collision, inner with its bottom when raised). Throws
+/// InvalidArgument("model", ...) for a model parseContainer would refuse in ways the writer can
+/// see (no name, empty mouth or collision, a non-finite number) and for one read from `revolved`
+/// (its inner profile has no explicit field).
 std::string containerYaml(const ContainerModel& model, const ContainerYamlOptions& options = {});
 
 /// The shortest decimal text of `value` that reads back as exactly `value` ("0.0345", "1e-05").
