@@ -8,6 +8,8 @@ decant_layer(model
     parametric_gripper.cpp
     srdf.cpp
     container_model.cpp
+    container_writer.cpp
+    container_family.cpp
     inner_volume.cpp
     material_model.cpp
     scene_model.cpp

@@ -7,6 +7,11 @@ add_test(NAME cli.unknown_command COMMAND decant frobnicate)
 set_tests_properties(cli.unknown_command PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.bad_models_dir COMMAND decant models check --dir /no/such/dir)
 set_tests_properties(cli.bad_models_dir PROPERTIES WILL_FAIL TRUE)
+# Generated containers (issue 18): written, checked, byte-identical on a rerun, never overwritten.
+add_test(NAME cli.models_generate COMMAND ${CMAKE_COMMAND} -DDECANT=$<TARGET_FILE:decant>
+  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/models_generate -DDOCS=${PROJECT_SOURCE_DIR}/docs/model_formats.md
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/models_generate.cmake)
+set_tests_properties(cli.models_generate PROPERTIES PASS_REGULAR_EXPRESSION "models_generate: ok" TIMEOUT 120)
 if(DECANT_BUILD_BENCHMARKS)
   add_test(NAME cli.bench_unknown_option COMMAND decant bench ik --frobnicate)
   set_tests_properties(cli.bench_unknown_option PROPERTIES WILL_FAIL TRUE)
@@ -93,6 +98,11 @@ if(DECANT_BUILD_BENCHMARKS)
     --trials 2 --episodes 1)
   set_tests_properties(cli.bench_success_models_folder PROPERTIES
     PASS_REGULAR_EXPRESSION "\"containers\": \\[{\"name\": \"[a-z_0-9]+\", \"role\": \"source\", \"feasible_scenes\": " TIMEOUT 300)
+  # Generated containers of every family (seed 7) through both benchmarks (issue 18).
+  add_test(NAME cli.bench_generated_containers COMMAND ${CMAKE_COMMAND} -DDECANT=$<TARGET_FILE:decant>
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/bench_generated -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_generated.cmake)
+  set_tests_properties(cli.bench_generated_containers PROPERTIES PASS_REGULAR_EXPRESSION "bench_generated: ok" TIMEOUT 300
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
 endif()
 # Help generated from the options' declarations, usage errors, and README's command list.
 include(${CMAKE_CURRENT_SOURCE_DIR}/help.cmake)
