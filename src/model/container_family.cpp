@@ -316,6 +316,14 @@ public:
   void grasp(double z0, double z1, double width) {
     model.graspable = GraspCylinder{Vec3(0, 0, ql(z0)), Vec3(0, 0, ql(z1)), width};
   }
+  /// A handle on -x reaching `reach` out from a body of radius `r`, `thickness` across, from z0 to
+  /// z1: its bar is the vertical line through the handle's middle, grasped across its thickness by
+  /// a hand coming in along +x (towards the body).
+  void handle(double r, double reach, double thickness, double z0, double z1) {
+    const double x = ql(-(r + 0.5 * reach));
+    model.handle = GraspHandle{GraspCylinder{Vec3(x, 0, ql(z0)), Vec3(x, 0, ql(z1)), ql(thickness)}, Vec3::UnitX(),
+                               deg2rad(45.0)};
+  }
   /// A round inner prism from `bottom` (the inside of the base) to `top` (the mouth), container
   /// frame z, and the mouth's opening.
   void innerRound(double radius, double bottom, double top, double opening) {
@@ -397,6 +405,7 @@ void makeMug(Draw& draw, Made& out) {
   out.b.model.initial_pouring_angle = deg2rad(draw.degrees(kMugPourDeg));
   out.b.cylinder("body", r, 0.0, h);
   out.b.box("handle", Vec3(-(r + reach), -0.5 * thickness, top - span), Vec3(-r, 0.5 * thickness, top));
+  out.b.handle(r, reach, thickness, top - span, top);
   const double ri = ql(r - wall);
   out.b.circleMouth(0, 0, h, ri, kRoundMouthSegments);
   out.b.innerRound(ri, base, h, 2.0 * ri);
@@ -524,6 +533,7 @@ void makeJug(Draw& draw, Made& out) {
   const double handle_top = ql(kJugHandleTop * h);
   out.b.box("handle", Vec3(-(r + handle_reach), -0.5 * handle_t, handle_top - span),
             Vec3(-r, 0.5 * handle_t, handle_top));
+  out.b.handle(r, handle_reach, handle_t, handle_top - span, handle_top);
   // The rim circle swelling into the lip: radius ri + (tip - ri) cos^2(pi/2 phi/half_angle) near +x.
   for (int i = 0; i < kLipMouthSegments; ++i) {
     const double phi = 2.0 * kPi * i / kLipMouthSegments, wrapped = phi > kPi ? phi - 2.0 * kPi : phi;
@@ -552,6 +562,7 @@ void makeKettle(Draw& draw, Made& out) {
   out.b.cylinder("body", r, 0.0, body_h);
   out.b.cylinder("knob", knob_r, body_h, body_h + knob_h);
   out.b.box("handle", Vec3(-(r + handle_reach), -0.5 * handle_t, body_h - span), Vec3(-r, 0.5 * handle_t, body_h));
+  out.b.handle(r, handle_reach, handle_t, body_h - span, body_h);
   // The spout: a straight capsule from inside the wall low on +x to the tip, where the mouth is
   // (inside the cap's sphere; the cap is the spout's lip).
   const Vec3 from(r - spout_r, 0.0, spout_base), tip(ql(r + reach), 0.0, spout_tip);

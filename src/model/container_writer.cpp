@@ -142,6 +142,15 @@ std::string containerYaml(const ContainerModel& model, const ContainerYamlOption
     out << "  p2: " << vec3(model.graspable->p2, "graspable.p2") << '\n';
     out << "  width: " << number(model.graspable->width, "graspable.width") << '\n';
   }
+  if (model.handle) {
+    const GraspHandle& h = *model.handle;
+    out << "handle:\n";
+    out << "  p1: " << vec3(h.bar.p1, "handle.p1") << '\n';
+    out << "  p2: " << vec3(h.bar.p2, "handle.p2") << '\n';
+    out << "  width: " << number(h.bar.width, "handle.width") << '\n';
+    out << "  approach: " << vec3(h.approach, "handle.approach") << '\n';
+    out << "  window_deg: " << degrees(h.window) << '\n';
+  }
   // The mouth's points in one flow sequence, wrapped before kLineWidth columns like the shipped files.
   out << "mouth:\n";
   std::string line = "  points: [";
