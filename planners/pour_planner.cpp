@@ -132,6 +132,7 @@ PourProblem::PourProblem(PlannerContext& context, const PourRequest& request)
   require(context.model().robot().gripper.has_value(), "model", "robot has no gripper");
   tool_in_source_ = s.source_in_tool->inverse(Eigen::Isometry);
   approach_in_source_ = tool_in_source_.linear() * context.model().robot().gripper->approach_axis;
+  closing_in_source_ = tool_in_source_.linear() * context.model().robot().gripper->opening_axis;
   forward_ = s.base_pose.linear().col(0);
   forward_.z() = 0.0;
   require(forward_.norm() > 1e-6, "request.situation.base_pose", "the robot's forward axis is vertical");
@@ -165,7 +166,11 @@ Evaluation PourProblem::evaluateInto(const Eigen::VectorXd& p, PourPlan* plan) c
   source_edge.linear() = edge.frame;
   source_edge.translation() = edge.point;
   // (2) The source's tipping axis close to the gripper's approach axis (wrist roll tips the source).
-  const double gripper_angle = std::acos(std::clamp(std::abs(edge.frame.col(0).dot(approach_in_source_)), 0.0, 1.0));
+  const auto angleTo = [&](const Vec3& axis) {
+    return std::acos(std::clamp(std::abs(edge.frame.col(0).dot(axis)), 0.0, 1.0));
+  };
+  const double gripper_angle = k.tip_about_closing_axis ? std::min(angleTo(approach_in_source_), angleTo(closing_in_source_))
+                                                        : angleTo(approach_in_source_);
   if (gripper_angle > k.max_gripper_angle) return Evaluation::invalid(kGripper);
 
   // x_pl on the receiver: between its edge point and its centre, raised, then tilted about x.

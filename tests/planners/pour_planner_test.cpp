@@ -229,6 +229,13 @@ TEST(PourPlanner, AWindowWithNoTippingAxisTheWristRollsAboutFailsOnOrientationOn
   const PourPlan plan = planInContext<PourPlanner>(context, request);
   EXPECT_EQ(plan.status, PlanStatus::Infeasible) << plan.report.message;
   EXPECT_TRUE(failedOnOrientationOnly(plan)) << plan.report.message;
+  // Tipping about the fingers' closing axis allowed (a handle grasp's wrist pitch), the same
+  // window's tangent lies along that axis and passes the gripper check.
+  request.parameters.tip_about_closing_axis = true;
+  const PourPlan pitched = planInContext<PourPlanner>(context, request);
+  EXPECT_FALSE(failedOnOrientationOnly(pitched)) << pitched.report.message;
+  EXPECT_EQ(pitched.report.statistics.invalid_reasons.count("tipping axis vs gripper"), 0u);
+  request.parameters.tip_about_closing_axis = false;
   request.parameters.source_window = PourParameters{}.source_window;
   const PourPlan found = planInContext<PourPlanner>(context, request);
   ASSERT_TRUE(found.ok()) << found.report.message;

@@ -22,6 +22,10 @@ struct PourParameters {
   double forward_penalty = 0.5;          ///< Penalty per radian of that angle.
   double max_gripper_angle = deg2rad(45.0); ///< Source tipping axis vs the gripper's approach axis, at most [rad].
   double gripper_penalty = 1.0;          ///< Penalty per radian of that angle.
+  /// Ours (issue 18 §3-4): the source may also tip about the fingers' closing axis (a wrist pitch,
+  /// as a kettle held by its handle pours from the spout ahead of the hand); the gripper angle is
+  /// then the smaller of the two. The pouring procedure sets it for a handle grasp.
+  bool tip_about_closing_axis = false;
   double margin_factor = 1.15;           ///< Container collision scale while planning.
   double max_lowering_joint_step = 0.6;  ///< Ours: largest joint change between pre-pour and pour [rad].
   double lowering_speed = 0.05;          ///< Ours: tool speed from pre-pour down to the pour location [m/s].
