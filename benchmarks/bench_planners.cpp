@@ -16,7 +16,8 @@
 //   for the pouring location the receiver is enclosed by a tight box (walls, and a lid block filling
 //   every height a pouring location can take); for paths the target is moved kBeyondReach further out.
 // - pouring-location situations hold the source with a grasp the grasp planner found for that
-//   situation (a situation whose grasp cannot be planned is redrawn); the robot stands at the grasp.
+//   situation (a situation whose grasp cannot be planned is redrawn); the robot stands at the grasp;
+//   a source held by its handle may tip about the fingers' closing axis, as the procedure lets it.
 //   Pairs where the source, tilted by its initial pouring angle with its lip the planner's raise
 //   above the receiver's mouth, would reach below the table top are redrawn (geometry only; a tall
 //   bottle cannot start pouring 3 cm above a plate).
@@ -172,6 +173,7 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
     }
     // Pouring situations: a feasible draw grasped by the grasp planner (construction, not measurement).
     std::vector<Labelled> pours;
+    std::vector<bool> by_handle;  // held by its handle: it may tip about the closing axis (PourParameters)
     for (long i = 0; i < count; ++i) {
       for (int attempt = 0;; ++attempt) {
         if (attempt == kMaxRedraws) throw Error("bench planners: no graspable situation found for a pour");
@@ -188,6 +190,7 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
         Labelled l{s, !infeasible(i)};
         if (!l.feasible) l.situation.obstacles = SituationGenerator::enclosure(s);
         pours.push_back(l);
+        by_handle.push_back(grasp.family == GraspFamily::Handle);
         break;
       }
     }
@@ -231,9 +234,10 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
             });
     PourPlanner pour_planner(context);
     measure(pour_row, pour_planner, *model, generator, pours, &pour_store, robot,
-            [](std::size_t, const Situation& situation, std::uint64_t s, const ExperienceStore* store) {
+            [&](std::size_t i, const Situation& situation, std::uint64_t s, const ExperienceStore* store) {
               PourRequest r;
               r.situation = situation;
+              r.parameters.tip_about_closing_axis = by_handle[i];
               r.stack.seed = s;
               r.store = store;
               return r;
