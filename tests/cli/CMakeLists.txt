@@ -53,7 +53,8 @@ if(DECANT_BUILD_BENCHMARKS)
   # The honest success benchmark holds on any seed (issue 19 §5): three seeds of 30 trials whose
   # Wilson intervals overlap (success_seeds.py says why not the stricter rate-in-interval check),
   # no infeasible scene reported a success.
-  # Under the sanitizers 10 trials a seed: the code path for memory errors (30 take 11 minutes there).
+  # Under the sanitizers 10 trials a seed: the code path for memory errors (30 take 11 minutes there);
+  # the interval check needs 27 feasible scenes a seed, so there it is printed, not checked.
   if(DECANT_SANITIZE)
     set(success_seed_trials 10)
   else()
