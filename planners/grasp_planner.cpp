@@ -133,7 +133,6 @@ GraspProblem::GraspProblem(PlannerContext& context, const GraspRequest& request)
 
   // a1 = 0 approaches from the robot: the base-to-container direction orthogonal to the axis.
   reference_direction_ = referenceDirection(s, axis_p1_, axis_p2_);
-  (void)axis;
 
   grasp_to_tool_ = graspToTool(gripper);
   const Pose tool = context.toolPose(s.joints);
