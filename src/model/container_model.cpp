@@ -199,13 +199,28 @@ void readRevolved(const detail::YamlField& revolved, ContainerModel& c, bool mou
       inner_field.fail("point " + std::to_string(i) + " lies outside the outer profile");
   }
   // Collision: each outer segment a stack of cylinders, each as wide as the segment's widest point
-  // over its height, cut so the radius changes by at most kProfileRadiusStep per piece.
+  // over its height, cut so the radius changes by at most kProfileRadiusStep per piece, or by more
+  // where that many pieces would pass the limits' shape count (half of it; the rest for the extras).
+  const std::size_t budget = std::max<std::size_t>(1, revolved.limits().max_shapes / 2);
+  std::size_t segments_with_height = 0;
+  double radius_change = 0.0;
+  for (std::size_t i = 0; i + 1 < outer.size(); ++i) {
+    if (outer[i + 1].y() - outer[i].y() < kMinPointSpacing) continue;
+    ++segments_with_height;
+    radius_change += std::abs(outer[i + 1].x() - outer[i].x());
+  }
+  if (segments_with_height > budget)
+    outer_field.fail("the outer profile has " + std::to_string(segments_with_height) +
+                     " segments with height, more than the " + std::to_string(budget) +
+                     " collision shapes a profile may derive (half of limits.max_shapes)");
+  const double spare = static_cast<double>(budget - segments_with_height);
+  const double step = spare > 0.0 ? std::max(kProfileRadiusStep, radius_change / spare) : 1e9;
   for (std::size_t i = 0; i + 1 < outer.size(); ++i) {
     const Eigen::Vector2d& a = outer[i];
     const Eigen::Vector2d& b = outer[i + 1];
     const double dz = b.y() - a.y();
     if (dz < kMinPointSpacing) continue;
-    const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(b.x() - a.x()) / kProfileRadiusStep)));
+    const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(b.x() - a.x()) / step)));
     for (int k = 0; k < pieces; ++k) {
       const double t0 = static_cast<double>(k) / pieces, t1 = static_cast<double>(k + 1) / pieces;
       const double r = std::max(a.x() + t0 * (b.x() - a.x()), a.x() + t1 * (b.x() - a.x()));
@@ -335,6 +350,10 @@ ContainerModel readContainer(const detail::YamlField& root) {
           if (other.name == shape.name) extra->fail("shape name '" + shape.name + "' is taken by the derived body");
         c.collision.push_back(std::move(shape));
       }
+      if (c.collision.size() > root.limits().max_shapes)
+        extra->fail("with the derived body's " + std::to_string(c.collision.size() - extra->elements().size()) +
+                    " shapes this makes " + std::to_string(c.collision.size()) + ", more than limits.max_shapes (" +
+                    std::to_string(root.limits().max_shapes) + ")");
     }
   } else {
     c.mouth = readMouth(root.required("mouth"));

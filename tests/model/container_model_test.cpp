@@ -1,6 +1,7 @@
 #include "decant/core/units.hpp"
 #include "decant/model/container_model.hpp"
 #include "decant/model/inner_volume.hpp"
+#include "decant/model/model_limits.hpp"
 #include "model_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -138,6 +139,27 @@ TEST(ContainerModel, RevolvedAndCartonRefusalsNameTheField) {
                    "carton", "not both");
   expectModelError([&] { parseContainer(glass("name: foot_pad", "name: revolved_0"), "glass.yaml"); }, "collision",
                    "taken by the derived body");
+}
+
+TEST(ContainerModel, ARevolvedProfileDerivesNoMoreShapesThanTheLimitsAllow) {
+  // A hostile profile (a 10 m flare in one segment, or more segments than shapes allowed) neither
+  // derives millions of cylinders nor passes the shape limit: the step coarsens, or it is refused.
+  ModelLimits limits;
+  limits.max_shapes = 16;
+  const std::string flare = R"(name: glass
+role: receiver
+empty_mass: 0.15
+revolved:
+  outer: [[0.01, 0], [9.0, 0.5]]
+  inner: [[0.005, 0.01], [8.0, 0.5]]
+)";
+  const ContainerModel c = parseContainer(flare, "glass.yaml", limits);
+  EXPECT_LE(c.collision.size(), 8u);
+  EXPECT_NEAR(c.bounding_box.max().x(), 9.0, 1e-9);  // still covers the whole flare
+  std::string many = "name: glass\nrole: receiver\nempty_mass: 0.15\nrevolved:\n  outer: [";
+  for (int i = 0; i <= 9; ++i) many += std::string(i ? ", " : "") + "[0.05, " + std::to_string(0.01 * i) + "]";
+  many += "]\n  inner: [[0.04, 0.01], [0.04, 0.09]]\n";
+  expectModelError([&] { parseContainer(many, "glass.yaml", limits); }, "revolved.outer", "more than the 8 collision shapes");
 }
 
 TEST(ContainerModel, CartonsDeriveAChamferedFootprint) {
