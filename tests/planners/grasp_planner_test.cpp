@@ -129,9 +129,7 @@ TEST(GraspPlanner, AContainerTooWideForTheFingersIsHeldByItsHandle) {
   GraspRequest request;
   request.stack.seed = 4;
   const GraspPlan plan = planInContext<GraspPlanner>(*context, request);
-  std::string why;
-  for (const auto& [reason, count] : plan.report.statistics.invalid_reasons) why += reason + ": " + std::to_string(count) + "; ";
-  ASSERT_TRUE(plan.ok()) << plan.report.message << " (" << why << ")";
+  ASSERT_TRUE(plan.ok()) << plan.report.message << " (" << testing::invalidReasons(plan.report) << ")";
   EXPECT_EQ(plan.family, GraspFamily::Handle);
   // The fingers close on the bar, the hand coming in within 45 deg of the handle's approach.
   EXPECT_NEAR(plan.close_opening, 0.9 * 0.015, 1e-9);

@@ -4,6 +4,7 @@
 #include "decant/kinematics/situation_kinematics.hpp"
 #include "decant/learners/termination.hpp"
 #include "decant/model/model_library.hpp"
+#include "decant/planners/plan_report.hpp"
 #include "decant/planners/planner_context.hpp"
 
 #include <memory>
@@ -32,6 +33,14 @@ struct SceneSetup {
     return c;
   }
 };
+
+/// Every invalid reason of a plan's search with its count ("ik pregrasp: 12; tilt: 40; "): what a
+/// failed expectation prints beside the report's message, which names only the most common.
+inline std::string invalidReasons(const PlanReport& report) {
+  std::string out;
+  for (const auto& [reason, count] : report.statistics.invalid_reasons) out += reason + ": " + std::to_string(count) + "; ";
+  return out;
+}
 
 /// `request` (default: the planner's defaults) with the context's current situation: what the tests,
 /// which set a context up and then plan in it, hand a planner or a problem.

@@ -149,9 +149,7 @@ TEST(PourPlanner, AStreamWiderThanTheReceiversMouthIsNotPouredIntoIt) {
   held.source.inner.mouth_opening = 0.012;
   context.setSituation(held);
   const PourPlan thin = planInContext<PourPlanner>(context, request);
-  std::string why;
-  for (const auto& [reason, count] : thin.report.statistics.invalid_reasons) why += reason + ": " + std::to_string(count) + "; ";
-  EXPECT_TRUE(thin.ok()) << why;
+  EXPECT_TRUE(thin.ok()) << testing::invalidReasons(thin.report);
 }
 
 TEST(PourPlanner, NothingHeldIsMisuse) {
