@@ -243,16 +243,24 @@ InnerVolume::Frame InnerVolume::frame(const Eigen::Matrix3d& rotation) const {
 }
 
 void InnerVolume::levelBounds(const Frame& f, double& lo, double& hi) const {
-  // The range of u.p over every column, padded by the cell spread.
-  lo = std::numeric_limits<double>::infinity();
-  hi = -lo;
-  for (const Cell& c : cells_) {
-    const double s = f.u.x() * c.x + f.u.y() * c.y + f.uz * c.z0;
-    lo = std::min(lo, s + std::min(0.0, f.uz * c.h));
-    hi = std::max(hi, s + std::max(0.0, f.uz * c.h));
+  // The range of u.p over the prism that encloses every column (the footprint, or the circle of
+  // the widest radius, from the lowest column's bottom up by the height), padded by the cell
+  // spread: exact for a prism, a bracket for a revolved profile. Cheap: no pass over the cells.
+  double smin, smax;
+  if (footprint_.empty()) {
+    smax = radius_ * std::hypot(f.u.x(), f.u.y());
+    smin = -smax;
+  } else {
+    smin = smax = f.u.x() * footprint_.front().x() + f.u.y() * footprint_.front().y();
+    for (const auto& p : footprint_) {
+      const double s = f.u.x() * p.x() + f.u.y() * p.y();
+      smin = std::min(smin, s);
+      smax = std::max(smax, s);
+    }
   }
-  lo -= f.half;
-  hi += f.half;
+  const double base = f.uz * bottom_, rise = f.uz * height_;
+  lo = smin + base + std::min(0.0, rise) - f.half;
+  hi = smax + base + std::max(0.0, rise) + f.half;
 }
 
 void InnerVolume::volumeAndArea(double level, const Frame& f, double& volume, double& area) const {
