@@ -101,7 +101,6 @@ constexpr const char* kBeginRead = "BEGIN";
 constexpr const char* kCommit = "COMMIT";
 constexpr const char* kRollback = "ROLLBACK";
 constexpr const char* kUserVersion = "PRAGMA user_version";
-constexpr const char* kFeatureBytes = "SELECT length(features) FROM experiences WHERE planner = ?1 LIMIT 1";
 constexpr const char* kInsertExperience =
     "INSERT INTO experiences (planner, poison, features, situation_json, parameters, score, outcome, robot, "
     "container, time) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)";
@@ -119,11 +118,13 @@ constexpr const char* kNewestIds =
     "SELECT id FROM experiences WHERE planner = ?1 AND poison = ?2 ORDER BY time DESC, id DESC LIMIT ?3";
 constexpr const char* kLastId = "SELECT seq FROM sqlite_sequence WHERE name = 'experiences'";
 // The first load of an index goes through the planner index; later catch-ups scan the id range
-// only ('+' keeps SQLite from using the planner index for them).
+// only ('+' keeps SQLite from using the planner index for them). ?5 is the features blob's size.
 constexpr const char* kLoadIndex =
-    "SELECT id, time, features FROM experiences WHERE planner = ?1 AND poison = ?2 AND id > ?3 AND id <= ?4";
+    "SELECT id, time, features FROM experiences WHERE planner = ?1 AND poison = ?2 AND id > ?3 AND id <= ?4 "
+    "AND length(features) = ?5";
 constexpr const char* kCatchUpIndex =
-    "SELECT id, time, features FROM experiences WHERE id > ?3 AND id <= ?4 AND +planner = ?1 AND +poison = ?2";
+    "SELECT id, time, features FROM experiences WHERE id > ?3 AND id <= ?4 AND +planner = ?1 AND +poison = ?2 "
+    "AND length(features) = ?5";
 constexpr const char* kCountAll = "SELECT count(*) FROM experiences";
 constexpr const char* kCountPlanner = "SELECT count(*) FROM experiences WHERE planner = ?1";
 constexpr const char* kPruneAge = "DELETE FROM experiences WHERE time < ?1";
@@ -487,12 +488,21 @@ Experience fromJsonLine(const std::string& line) {
 // ---------------------------------------------------------------------------------------------
 
 struct SqliteExperienceStore::Impl {
-  /// The nearest-neighbour index of one (planner, poison) and how far it has read the table.
+  /// The nearest-neighbour index of one (planner, poison, feature count) and how far it has read the table.
   struct PlannerIndex {
-    std::optional<detail::FeatureIndex> points;  // absent until the first entry (fixes the dimension)
+    std::optional<detail::FeatureIndex> points;  // absent until the first entry
     std::int64_t synced = 0;                     // every id <= synced of this key is in points
   };
-  using Key = std::pair<std::string, bool>;
+  /// A planner's entries with another feature count describe another problem shape (a path for
+  /// an arm with other joints): they are kept apart and are never one another's neighbours.
+  struct Key {
+    std::string planner;  ///< Planner id.
+    bool poison = false;  ///< Poison entries or successes.
+    int dimension = 0;    ///< Number of features.
+    bool operator<(const Key& o) const {
+      return std::tie(planner, poison, dimension) < std::tie(o.planner, o.poison, o.dimension);
+    }
+  };
 
   /// A connection for reading, held for one call.
   class Lease {
@@ -553,18 +563,6 @@ struct SqliteExperienceStore::Impl {
 
   /// Inserts e (already validated) inside the caller's write transaction; returns its id and time.
   std::pair<std::int64_t, double> insert(const Experience& e) {
-    {
-      Query existing(writer, kFeatureBytes);
-      existing.bind(1, e.planner);
-      if (existing.step()) {
-        const auto bytes = static_cast<std::size_t>(existing.integer(0));
-        const std::size_t stored = bytes / kBytesPerDouble;
-        if (stored != static_cast<std::size_t>(e.features.size()))
-          throw InvalidArgument("experience.features", "has " + std::to_string(e.features.size()) +
-                                                           " values but planner '" + e.planner + "' stores " +
-                                                           std::to_string(stored));
-      }
-    }
     const double time = e.time == 0.0 ? nowSeconds() : e.time;
     {
       Query q(writer, kInsertExperience);
@@ -589,8 +587,8 @@ struct SqliteExperienceStore::Impl {
     for (auto& [key, index] : indexes) {
       if (index.synced != id - 1) continue;  // behind: the next search catches up from the table
       index.synced = id;
-      if (key.first != e.planner || key.second != e.poison) continue;
-      if (!index.points) index.points.emplace(static_cast<int>(e.features.size()));
+      if (key.planner != e.planner || key.poison != e.poison || key.dimension != e.features.size()) continue;
+      if (!index.points) index.points.emplace(key.dimension);
       index.points->add(id, time, e.features.data());
       index.points->settle();
     }
@@ -599,20 +597,17 @@ struct SqliteExperienceStore::Impl {
   /// Loads the rows of key with ids in (index.synced, upto]; the caller holds index_mutex exclusively.
   void catchUp(Connection& connection, const Key& key, PlannerIndex& index, std::int64_t upto) {
     Query q(connection, index.synced == 0 ? kLoadIndex : kCatchUpIndex);
-    q.bind(1, key.first).bind(2, key.second).bind(3, index.synced).bind(4, upto);
+    q.bind(1, key.planner).bind(2, key.poison).bind(3, index.synced).bind(4, upto);
+    q.bind(5, static_cast<std::int64_t>(key.dimension) * static_cast<std::int64_t>(kBytesPerDouble));
     std::vector<double> buffer;
     while (q.step()) {
       const auto [data, bytes] = q.blob(2);
-      if (bytes % kBytesPerDouble != 0)
+      if (bytes != static_cast<std::size_t>(key.dimension) * kBytesPerDouble)  // the query selects by length
         throw Error("experience store '" + path + "': corrupt features blob of experience " +
                     std::to_string(q.integer(0)));
-      const auto dimension = static_cast<int>(bytes / kBytesPerDouble);
-      if (!index.points) index.points.emplace(dimension);
-      if (dimension != index.points->dimension())
-        throw Error("experience store '" + path + "': planner '" + key.first + "' has entries with " +
-                    std::to_string(index.points->dimension()) + " and " + std::to_string(dimension) + " features");
-      buffer.resize(static_cast<std::size_t>(dimension));
-      if (dimension > 0) decodeDoubles(data, buffer.size(), buffer.data());
+      if (!index.points) index.points.emplace(key.dimension);
+      buffer.resize(static_cast<std::size_t>(key.dimension));
+      if (key.dimension > 0) decodeDoubles(data, buffer.size(), buffer.data());
       index.points->add(q.integer(0), q.real(1), buffer.data());
     }
     if (index.points) index.points->settle();
@@ -626,10 +621,6 @@ struct SqliteExperienceStore::Impl {
     const auto answer = [&](const PlannerIndex& index) {
       std::vector<std::int64_t> ids;
       if (!index.points || index.points->size() == 0) return ids;
-      if (index.points->dimension() != features.size())
-        throw InvalidArgument("query.features", "has " + std::to_string(features.size()) + " values but planner '" +
-                                                    key.first + "' stores " +
-                                                    std::to_string(index.points->dimension()));
       for (const detail::FeatureHit& hit : index.points->nearest(features.data(), limit)) ids.push_back(hit.id);
       return ids;
     };
@@ -687,7 +678,7 @@ std::int64_t SqliteExperienceStore::add(const Experience& experience) {
 std::vector<Experience> SqliteExperienceStore::search(const ExperienceQuery& query) const {
   validateQuery(query);
   if (query.limit == 0) return {};
-  const Impl::Key key{query.planner, query.poison};
+  const Impl::Key key{query.planner, query.poison, static_cast<int>(query.features.size())};
   Impl::Lease lease(*impl_);
   Connection& connection = *lease;
   const auto limit = static_cast<std::int64_t>(

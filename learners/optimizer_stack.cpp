@@ -243,6 +243,8 @@ PoisonIndex loadPoisonIndex(const ExperienceStore& store, const ProblemDescripti
   for (const Experience& bad : store.poisonExamples(description.planner)) {
     // Another container's geometry: the same parameters mean another pose there.
     if (!description.container.empty() && bad.container != description.container) continue;
+    // Another feature count: the same planner for another arm (a path with other joints).
+    if (bad.features.size() != description.features.size()) continue;
     if (bad.parameters.size() != n || bad.parameters.size() + bad.features.size() != dimension) {
       log(LogLevel::Warn, "skipping poison entry " + std::to_string(bad.id) + " of planner '" + bad.planner +
                               "': its sizes do not match the planner's metric");

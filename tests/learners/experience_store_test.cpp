@@ -330,6 +330,49 @@ TEST(SqliteExperienceStore, PlannersAndPoisonEntriesAreSeparate) {
   EXPECT_EQ(store.count(), 60u);
 }
 
+// One store serving two arms: the path planner's features are the target and the start joints,
+// so a six-joint arm files 12 and a seven-joint arm 13 under the same planner. Both are kept and
+// every search, poison included, answers from the query's own group, also after reopening.
+TEST(SqliteExperienceStore, EntriesWithAnotherFeatureCountAreKeptApart) {
+  TempDir dir;
+  const std::string file = dir.file("store.db");
+  RandomStream random(5);
+  std::set<std::int64_t> six, seven, seven_poison;
+  {
+    SqliteExperienceStore store(file);
+    for (int i = 0; i < 40; ++i) {
+      const bool seven_joints = random.uniform() < 0.5;
+      Experience e = randomExperience(random, "path", seven_joints ? 13 : 12);
+      e.poison = seven_joints && random.uniform() < 0.3;
+      const std::int64_t id = store.add(e);
+      (seven_joints ? (e.poison ? seven_poison : seven) : six).insert(id);
+    }
+  }
+  ASSERT_FALSE(six.empty());
+  ASSERT_FALSE(seven.empty());
+  ASSERT_FALSE(seven_poison.empty());
+  SqliteExperienceStore store(file);
+  const auto ids = [&](int dimension, bool poison) {
+    std::set<std::int64_t> out;
+    for (const Experience& e : store.search({"path", Eigen::VectorXd::Zero(dimension), 100, poison})) {
+      EXPECT_EQ(e.features.size(), dimension);
+      out.insert(e.id);
+    }
+    return out;
+  };
+  EXPECT_EQ(ids(12, false), six);
+  EXPECT_EQ(ids(13, false), seven);
+  EXPECT_EQ(ids(13, true), seven_poison);
+  EXPECT_TRUE(ids(12, true).empty());
+  EXPECT_TRUE(ids(3, false).empty());  // no entry of that count: nothing near, not an error
+  // An add after the indexes are built joins only its own group.
+  const std::int64_t late = store.add(randomExperience(random, "path", 12));
+  six.insert(late);
+  EXPECT_EQ(ids(12, false), six);
+  EXPECT_EQ(ids(13, false), seven);
+  EXPECT_EQ(store.count("path"), six.size() + seven.size() + seven_poison.size());
+}
+
 TEST(SqliteExperienceStore, RefusesBadArgumentsNamingTheField) {
   TempDir dir;
   SqliteExperienceStore store(dir.file("store.db"));
@@ -344,10 +387,7 @@ TEST(SqliteExperienceStore, RefusesBadArgumentsNamingTheField) {
     }
     return std::string("(accepted)");
   };
-  Experience e = randomExperience(random, "grasp", 11);
-  EXPECT_EQ(argumentOf(e), "experience.features");
-  e.poison = true;  // poison entries share the planner's dimension
-  EXPECT_EQ(argumentOf(e), "experience.features");
+  Experience e;
   e = randomExperience(random, "", 12);
   EXPECT_EQ(argumentOf(e), "experience.planner");
   e = randomExperience(random, "grasp", 12);
@@ -364,13 +404,6 @@ TEST(SqliteExperienceStore, RefusesBadArgumentsNamingTheField) {
   EXPECT_EQ(argumentOf(e), "experience.time");
   EXPECT_EQ(store.count(), 1u);
 
-  try {
-    store.search({"grasp", Eigen::VectorXd::Zero(3), 5, false});
-    ADD_FAILURE() << "a query of the wrong size was accepted";
-  } catch (const InvalidArgument& error) {
-    EXPECT_EQ(error.argument(), "query.features");
-    EXPECT_NE(std::string(error.what()).find("12"), std::string::npos) << error.what();
-  }
   EXPECT_THROW(store.search({"", Eigen::VectorXd::Zero(12), 5, false}), InvalidArgument);
   Eigen::VectorXd nan_query = Eigen::VectorXd::Zero(12);
   nan_query[1] = std::numeric_limits<double>::quiet_NaN();
@@ -495,14 +528,14 @@ TEST(SqliteExperienceStore, ImportWithABadLineThrowsNamingItAndImportsNothing) {
     const auto at = line.find("\"parameters\":[") + std::string("\"parameters\":[").size();
     return line.substr(0, at) + "1e999," + line.substr(at);
   }();
-  const std::string wrong_size = [&] {
+  const std::string text_feature = [&] {
     std::string line = lines[2];
     const auto at = line.find("\"features\":[") + std::string("\"features\":[").size();
-    return line.substr(0, at) + "0.5," + line.substr(at);
+    return line.substr(0, at) + "\"0.5\"," + line.substr(at);
   }();
   for (const std::string& bad : {std::string("{\"planner\": \"grasp\", \"features\": [1, 2"),
                                  std::string("{\"planner\":\"grasp\",\"parameters\":[],\"score\":1}"),
-                                 std::string("[1, 2, 3]"), nan_parameter, wrong_size}) {
+                                 std::string("[1, 2, 3]"), nan_parameter, text_feature}) {
     SqliteExperienceStore target(dir.file("target.db"));
     std::stringstream in(lines[0] + "\n" + lines[1] + "\n" + bad + "\n" + lines[3] + "\n");
     try {

@@ -188,6 +188,25 @@ TEST_F(HostileClient, OutcomesMixingRobotsAreRefused) {
   EXPECT_EQ(store_->count(), 0u);
 }
 
+// One server, arms with different joint counts: a path outcome of the six-joint ur5e (12 features)
+// after one of the seven-joint iiwa14 (13) was an internal error; both are stored now.
+TEST_F(HostileClient, PathOutcomesOfArmsWithOtherJointCountsAreBothStored) {
+  for (const std::string scene : {"iiwa14_default", "ur5e_default", "iiwa14_default"}) {
+    v1::ReportOutcomeRequest outcome;
+    outcome.set_planner("path");
+    outcome.mutable_situation()->set_scene(scene);
+    for (const double p : {0.0, 0.0, 0.0, 0.0, 0.0}) outcome.add_parameters(p);
+    outcome.set_success(true);
+    v1::PlanPathRequest* path = outcome.mutable_path();
+    path->mutable_target()->mutable_position()->set_x(0.5);
+    path->mutable_target()->mutable_position()->set_z(0.4);
+    SCOPED_TRACE(scene);
+    const grpc::Status status = send("ReportOutcome", outcome);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+  }
+  EXPECT_EQ(store_->count("path"), 3u);
+}
+
 // issue 21 §5: a query whose own budget ran out in the queue got DEADLINE_EXCEEDED, the client's code.
 TEST_F(HostileClient, AQueryTimingOutInTheQueueIsUnavailableNotDeadlineExceeded) {
   ServiceConfig config;

@@ -51,7 +51,9 @@ public:
   virtual ~ExperienceStore() = default;
   /// Stores an experience and returns its id; throws InvalidArgument naming a bad field.
   virtual std::int64_t add(const Experience& experience) = 0;
-  /// Nearest situations first (feature distance, Euclidean), newest first among equally near.
+  /// Nearest situations first (feature distance, Euclidean), newest first among equally near; a
+  /// feature search sees only the planner's entries with as many features as the query (another
+  /// count is another problem shape, e.g. a path for an arm with other joints).
   virtual std::vector<Experience> search(const ExperienceQuery& query) const = 0;
   /// Every poison entry of a planner (for building a PoisonIndex).
   virtual std::vector<Experience> poisonExamples(const std::string& planner) const = 0;
