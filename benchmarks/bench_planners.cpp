@@ -173,7 +173,7 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
     }
     // Pouring situations: a feasible draw grasped by the grasp planner (construction, not measurement).
     std::vector<Labelled> pours;
-    std::vector<bool> by_handle;  // held by its handle: it may tip about the closing axis (PourParameters)
+    std::vector<bool> by_handle;  // held by a handle or the rim: it may tip about the closing axis (PourParameters)
     for (long i = 0; i < count; ++i) {
       for (int attempt = 0;; ++attempt) {
         if (attempt == kMaxRedraws) throw Error("bench planners: no graspable situation found for a pour");
@@ -190,7 +190,7 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
         Labelled l{s, !infeasible(i)};
         if (!l.feasible) l.situation.obstacles = SituationGenerator::enclosure(s);
         pours.push_back(l);
-        by_handle.push_back(grasp.family == GraspFamily::Handle);
+        by_handle.push_back(grasp.family != GraspFamily::Body);
         break;
       }
     }

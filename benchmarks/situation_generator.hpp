@@ -215,24 +215,26 @@ private:
     return s;
   }
 
-  /// Geometry only, before any planner runs: why `c` cannot be grasped ("" when it can) by its body
-  /// or else its handle: the part must fit the gripper and some level grasp keep the margin between
-  /// fingers and mouth (seed 001 §7.2.1 (4)).
+  /// Geometry only, before any planner runs: why `c` cannot be grasped ("" when it can) by its body,
+  /// its handle or its rim: the part must fit the gripper (graspFamilyRefusal), and for the body and
+  /// the handle some level grasp keep the margin between fingers and mouth (seed 001 §7.2.1 (4)).
   std::string unusable(const ContainerModel& c) {
     if (!c.graspable) return "no graspable part";
-    const std::string body = unusable(c, GraspFamily::Body);
-    if (body.empty() || !c.handle) return body;
-    const std::string handle = unusable(c, GraspFamily::Handle);
-    return handle.empty() ? handle : body + "; its handle: " + handle;
+    std::string why;
+    for (GraspFamily family : {GraspFamily::Body, GraspFamily::Handle, GraspFamily::Rim}) {
+      if (family == GraspFamily::Handle && !c.handle) continue;
+      const std::string family_why = unusable(c, family);
+      if (family_why.empty()) return "";
+      why += std::string(why.empty() ? "" : "; ") + toString(family) + ": " + family_why;
+    }
+    return why;
   }
 
   /// Why `family` cannot grasp `c` ("" when it can).
   std::string unusable(const ContainerModel& c, GraspFamily family) {
     const GraspParameters k;
-    const GraspCylinder& part = family == GraspFamily::Handle ? c.handle->bar : *c.graspable;
-    if (part.width > k.max_width)
-      return "graspable width " + fixed(part.width, 3) + " m exceeds the grasp planner's max_width " +
-             fixed(k.max_width, 3) + " m";
+    const std::string refusal = graspFamilyRefusal(model_, c, family, k);
+    if (!refusal.empty() || family == GraspFamily::Rim) return refusal;
     GraspRequest request;
     request.situation = base_;
     request.situation.source = c;

@@ -3,6 +3,7 @@
 #include "decant/core/error.hpp"
 #include "decant/core/units.hpp"
 #include "decant/kinematics/situation_kinematics.hpp"
+#include "decant/model/container_rim.hpp"
 #include "decant/sim/world_perturbation.hpp"
 
 #include <algorithm>
@@ -164,6 +165,17 @@ void SuccessScenes::makeInfeasible(Situation& s, const std::string& name) const 
     const Eigen::AlignedBox3d& b = s.source.bounding_box;
     const double reach = std::max({std::abs(b.min().x()), std::abs(b.max().x()), std::abs(b.min().y()), std::abs(b.max().y())});
     if (width < wanted) s.source = resizedContainer(s.source, (wanted / width - 1.0) * reach, 0.0);
+    // A wide body may still be held at its rim (issue 18 §4): the mouth narrows until its wall is
+    // thicker than fingers straddle, so that no grasp family holds the source.
+    const RimOptions rim_options;
+    for (int step = 0; step < 8 && !containerRim(s.source, rim_options).sites.empty(); ++step) {
+      const Vec3 centre = s.source.mouthCentre();
+      double mouth = 0.0;
+      for (const Vec3& m : s.source.mouth) mouth = std::max(mouth, (m - centre).head<2>().norm());
+      const double shrink = std::max(0.1, 1.0 - (rim_options.max_wall + 0.004) / std::max(mouth, 1e-6));
+      for (Vec3& m : s.source.mouth) m.head<2>() = centre.head<2>() + shrink * (m - centre).head<2>();
+      s.source.inner.mouth_opening *= shrink;
+    }
     s.source.name += "_widened";
   } else {
     throw InvalidArgument("name", "'" + name + "' is not an infeasible class");

@@ -26,6 +26,13 @@ const ParameterTable<GraspParameters>& graspParameterTable() {
           namedParameter("arm_candidates", closedRange(0, 64), &G::arm_candidates),
           namedParameter("arm_penalty", closedRange(0, 100), &G::arm_penalty),
           namedParameter("approach_steps", closedRange(1, 64), &G::approach_steps),
+          namedParameter("max_rim_tilt", closedRange(0, kPi / 2), &G::max_rim_tilt),
+          namedParameter("rim_penalty", closedRange(0, 100), &G::rim_penalty),
+          namedParameter("rim_approach_clearance", closedRange(0, 0.2), &G::rim_approach_clearance),
+          namedParameter("rim_pregrasp_clearance", closedRange(0, 0.5), &G::rim_pregrasp_clearance),
+          namedParameter("rim_min_depth", closedRange(0, 0.2), &G::rim_min_depth),
+          namedParameter("rim_palm_clearance", closedRange(0, 0.2), &G::rim_palm_clearance),
+          namedParameter("rim_finger_clearance", closedRange(0, 0.2), &G::rim_finger_clearance),
       },
       &G::stack);
   return table;

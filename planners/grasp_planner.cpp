@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace decant {
 
@@ -26,6 +27,8 @@ constexpr const char* kCollisionPregrasp = "collision pregrasp";
 constexpr const char* kCollisionGrasp = "collision grasp";
 constexpr const char* kApproachJump = "approach joint jump";
 constexpr const char* kCollisionApproach = "collision approach";
+constexpr const char* kNoRim = "no rim there";
+constexpr const char* kRimShallow = "rim too shallow for the fingers";
 /// Ours: the stream of GraspParameters::arm_candidates' fixed IK seeds (fixed, so that one
 /// parameter vector always evaluates the same).
 constexpr std::uint64_t kArmSeedStream = 0x6a72a5;
@@ -51,8 +54,10 @@ std::vector<Vec3> linkCorners(const KinematicModel& model, const Eigen::Matrix3d
   return corners;
 }
 
-/// The cylinder `family` closes on; throws InvalidArgument naming `argument` when the source has none.
+/// The cylinder `family` (body or handle) closes on; throws InvalidArgument naming `argument` when
+/// the source has none.
 const GraspCylinder& familyCylinder(const ContainerModel& source, GraspFamily family, const char* argument) {
+  require(family != GraspFamily::Rim, argument, "the rim family closes on no cylinder");
   if (family == GraspFamily::Handle) {
     require(source.handle.has_value(), argument, "'" + source.name + "' has no handle");
     return source.handle->bar;
@@ -71,9 +76,73 @@ Vec3 referenceDirection(const Situation& s, const Vec3& p1, const Vec3& p2) {
   return reference.normalized();
 }
 
+/// A length for messages: metres with millimetre digits ("0.200 m").
+std::string metres(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f m", value);
+  return text;
+}
+
+/// The widest of the finger links' collision boxes across the closing axis (y of the grasp frame) [m].
+double fingerThickness(const KinematicModel& model, const Eigen::Matrix3d& grasp_to_tool) {
+  double thickest = 0.0;
+  for (const std::string& finger : model.robot().gripper->finger_links) {
+    const std::vector<Vec3> corners = linkCorners(model, grasp_to_tool, {finger});
+    for (std::size_t i = 0; i + 8 <= corners.size(); i += 8) {
+      double lo = corners[i].y(), hi = lo;
+      for (std::size_t j = i; j < i + 8; ++j) lo = std::min(lo, corners[j].y()), hi = std::max(hi, corners[j].y());
+      thickest = std::max(thickest, hi - lo);
+    }
+  }
+  return thickest;
+}
+
+/// The rim's angle (container frame, about the mouth's centre) facing the robot's base.
+double rimReferenceAngle(const Situation& s, const Pose& source_pose) {
+  const Vec3 towards = source_pose.linear().transpose() *
+                       (s.base_pose.translation() - source_pose * s.source.mouthCentre());
+  return towards.head<2>().norm() > 1e-9 ? std::atan2(towards.y(), towards.x()) : 0.0;
+}
+
 }  // namespace
 
-const char* toString(GraspFamily family) { return family == GraspFamily::Handle ? "handle" : "body"; }
+const char* toString(GraspFamily family) {
+  switch (family) {
+    case GraspFamily::Body: return "body";
+    case GraspFamily::Handle: return "handle";
+    case GraspFamily::Rim: return "rim";
+  }
+  return "unknown";
+}
+
+std::string graspFamilyRefusal(const KinematicModel& model, const ContainerModel& source, GraspFamily family,
+                               const GraspParameters& k) {
+  if (!model.robot().gripper) return "robot '" + model.robot().name + "' has no gripper";
+  const GripperModel& gripper = *model.robot().gripper;
+  if (family != GraspFamily::Rim) {
+    const bool handle = family == GraspFamily::Handle;
+    if (handle ? !source.handle : !source.graspable) return handle ? "it has no handle" : "it has no graspable body";
+    const double width = handle ? source.handle->bar.width : source.graspable->width;
+    if (width > k.max_width)
+      return std::string("its ") + (handle ? "handle's" : "graspable") + " width " + metres(width) +
+             " exceeds the widest grasp, max_width " + metres(k.max_width);
+    return "";
+  }
+  const ContainerRim rim = containerRim(source);
+  if (rim.sites.empty()) return "its rim: " + rim.why_none;
+  double thinnest = rim.sites.front().wall, thickest = thinnest;
+  for (const RimSite& site : rim.sites) thinnest = std::min(thinnest, site.wall), thickest = std::max(thickest, site.wall);
+  if (k.close_factor * thickest < gripper.min_opening)
+    return "its rim's wall (" + metres(thickest) + ") is thinner than the gripper closes (" +
+           metres(gripper.min_opening) + ")";
+  const double opening = std::min(thickest + k.rim_approach_clearance, gripper.max_opening);
+  const double inner_finger =
+      0.5 * (opening - thinnest) + fingerThickness(model, graspToTool(gripper)) + k.rim_finger_clearance;
+  if (inner_finger > source.inner.mouth_opening)
+    return "its mouth (" + metres(source.inner.mouth_opening) + ") is too narrow for a finger inside the rim (" +
+           metres(inner_finger) + ")";
+  return "";
+}
 
 ProblemDescription describeProblem(const KinematicModel& model, const GraspRequest& request) {
   const Situation& s = request.situation;
@@ -99,6 +168,15 @@ ProblemDescription describeProblem(const KinematicModel& model, const GraspReque
     d.initial_guess[0] = centre;
     d.step_scaling[0] = handle.window / kPi;
   }
+  if (request.family == GraspFamily::Rim) {
+    // Ours (issue 18 §4): the place on the rim, the lean along it, the depth share.
+    const double lean = request.parameters.max_rim_tilt;
+    d.planner = "grasp_rim";
+    d.lower = Eigen::Vector3d(-kPi, -lean, 0.0);
+    d.upper = Eigen::Vector3d(kPi, lean, 1.0);
+    d.initial_guess = Eigen::Vector3d(0.0, 0.0, 0.5);
+    d.step_scaling = Eigen::Vector3d(1.0, std::max(lean, 1e-3) / kPi, 0.3);
+  }
   d.stack = request.parameters.stack;
   describeContainerSituation(d, s, currentSourcePose(model, s));
   return d;
@@ -114,40 +192,94 @@ GraspProblem::GraspProblem(PlannerContext& context, const GraspRequest& request)
   require(!s.source_in_tool.has_value(), "request.situation.source_in_tool",
           "the source is already held; a grasp is planned for a source standing free");
   require(model.robot().gripper.has_value(), "model", "robot '" + model.robot().name + "' has no gripper");
-  const GraspCylinder& cylinder = familyCylinder(s.source, family_, "request.family");
-  width_ = cylinder.width;
-  require(width_ > 0.0 && width_ <= parameters.max_width, "request.situation.source",
-          "graspable width " + std::to_string(width_) + " m of '" + s.source.name + "' is outside (0, " +
-              std::to_string(parameters.max_width) + "]");
-  require((cylinder.p2 - cylinder.p1).norm() > 1e-6, "request.situation.source", "graspable axis has zero length");
   const GripperModel& gripper = *model.robot().gripper;
-  approach_opening_ = std::clamp(width_ + parameters.approach_clearance, gripper.min_opening, gripper.max_opening);
-
-  axis_p1_ = s.source_pose * cylinder.p1;
-  axis_p2_ = s.source_pose * cylinder.p2;
-  const Vec3 axis = (axis_p2_ - axis_p1_).normalized();
-  mouth_centre_ = s.source_pose * s.source.mouthCentre();
-  mouth_top_ = -1e9;
-  for (const Vec3& m : s.source.mouth) mouth_top_ = std::max(mouth_top_, (s.source_pose * m - axis_p1_).dot(axis));
-  base_height_ = (s.source_pose.translation() - axis_p1_).dot(axis);
-
-  // a1 = 0 approaches from the robot: the base-to-container direction orthogonal to the axis.
-  reference_direction_ = referenceDirection(s, axis_p1_, axis_p2_);
-
   grasp_to_tool_ = graspToTool(gripper);
+  finger_corners_ = linkCorners(model, grasp_to_tool_, gripper.finger_links);
+  hand_corners_ = linkCorners(model, grasp_to_tool_, context.handLinks());
+  RandomStream seeds(kArmSeedStream);
+  for (int k = 0; k < parameters.arm_candidates; ++k) arm_seeds_.push_back(model.randomConfiguration(seeds));
+  mouth_centre_ = s.source_pose * s.source.mouthCentre();
   const Pose tool = context.toolPose(s.joints);
   const Vec3 approach = tool.linear() * gripper.approach_axis;
   wrist_direction_ = Vec3(approach.x(), approach.y(), 0.0);
   if (wrist_direction_.norm() > 1e-6) wrist_direction_.normalize();
   else wrist_direction_.setZero();
 
-  finger_corners_ = linkCorners(model, grasp_to_tool_, gripper.finger_links);
-  hand_corners_ = linkCorners(model, grasp_to_tool_, context.handLinks());
-  RandomStream seeds(kArmSeedStream);
-  for (int k = 0; k < parameters.arm_candidates; ++k) arm_seeds_.push_back(model.randomConfiguration(seeds));
+  if (family_ == GraspFamily::Rim) {
+    const std::string refusal = graspFamilyRefusal(model, s.source, family_, parameters);
+    require(refusal.empty(), "request.family", "the rim of '" + s.source.name + "' cannot be gripped: " + refusal);
+    rim_ = containerRim(s.source);
+    source_pose_ = s.source_pose;
+    rim_reference_angle_ = rimReferenceAngle(s, source_pose_);
+    width_ = 0.0;
+    for (const RimSite& site : rim_.sites) width_ = std::max(width_, site.wall);
+    approach_opening_ = std::clamp(width_ + parameters.rim_approach_clearance, gripper.min_opening, gripper.max_opening);
+    finger_tip_ = 0.0;
+    finger_root_ = 0.0;
+    for (const Vec3& c : finger_corners_) finger_tip_ = std::max(finger_tip_, c.x()), finger_root_ = std::max(finger_root_, -c.x());
+    axis_p1_ = s.source_pose.translation();
+    axis_p2_ = axis_p1_ + s.source_pose.linear().col(2);
+    return;
+  }
+  const GraspCylinder& cylinder = familyCylinder(s.source, family_, "request.family");
+  width_ = cylinder.width;
+  require(width_ > 0.0 && width_ <= parameters.max_width, "request.situation.source",
+          "graspable width " + std::to_string(width_) + " m of '" + s.source.name + "' is outside (0, " +
+              std::to_string(parameters.max_width) + "]");
+  require((cylinder.p2 - cylinder.p1).norm() > 1e-6, "request.situation.source", "graspable axis has zero length");
+  approach_opening_ = std::clamp(width_ + parameters.approach_clearance, gripper.min_opening, gripper.max_opening);
+
+  axis_p1_ = s.source_pose * cylinder.p1;
+  axis_p2_ = s.source_pose * cylinder.p2;
+  const Vec3 axis = (axis_p2_ - axis_p1_).normalized();
+  mouth_top_ = -1e9;
+  for (const Vec3& m : s.source.mouth) mouth_top_ = std::max(mouth_top_, (s.source_pose * m - axis_p1_).dot(axis));
+  base_height_ = (s.source_pose.translation() - axis_p1_).dot(axis);
+
+  // a1 = 0 approaches from the robot: the base-to-container direction orthogonal to the axis.
+  reference_direction_ = referenceDirection(s, axis_p1_, axis_p2_);
+}
+
+GraspGeometry GraspProblem::rimGeometry(const Eigen::VectorXd& p) const {
+  GraspGeometry g;
+  g.width = width_;
+  const std::optional<RimSite> site = rim_.at(rim_reference_angle_ + p[0]);
+  if (!site) {
+    g.on_part = false;
+    return g;
+  }
+  const GraspParameters& k = parameters_;
+  const Eigen::Matrix3d& rotation = source_pose_.linear();
+  const Vec3 up = rotation.col(2);
+  // Straight down onto the wall, leaning by a2 about the closing axis (along the rim), so the
+  // fingers always close across the wall.
+  const Vec3 y = rotation * site->outward;
+  const Vec3 x = rotationAbout(y, p[1]) * Vec3(-up);
+  Eigen::Matrix3d frame;
+  frame << x, y, x.cross(y);
+  // The pads between rim_min_depth below the rim and as deep as both the free wall (fingertips
+  // included) and the palm allow.
+  const double deepest = std::min(site->depth - finger_tip_, finger_root_ - k.rim_palm_clearance);
+  const double depth = k.rim_min_depth + p[2] * (deepest - k.rim_min_depth);
+  const Vec3 point = source_pose_ * site->point - depth * up;
+  g.grasp_frame.linear() = frame;
+  g.grasp_frame.translation() = point;
+  g.grasp_pose.linear() = frame * grasp_to_tool_;
+  g.grasp_pose.translation() = point;
+  // Back up the approach until the fingertips clear the rim, as high as the planning scale makes it.
+  const double rim_height = site->point.z();
+  const double back = depth + finger_tip_ + k.rim_pregrasp_clearance + std::max(0.0, k.margin_factor - 1.0) * rim_height;
+  g.pregrasp_pose = g.grasp_pose;
+  g.pregrasp_pose.translation() = point - back * x;
+  g.tilt = std::abs(p[1]);
+  g.margin = deepest - k.rim_min_depth;  // the room the fingers have on the wall
+  g.base_clearance = rim_height - depth - finger_tip_;
+  g.width = site->wall;
+  return g;
 }
 
 GraspGeometry GraspProblem::geometry(const Eigen::VectorXd& p) const {
+  if (family_ == GraspFamily::Rim) return rimGeometry(p);
   const Vec3 axis = (axis_p2_ - axis_p1_).normalized();
   // Seed 001 §7.2.1: the approach orthogonal to the cylinder axis, rotated by a1 about it, then tilted by a2.
   const Vec3 x0 = rotationAbout(axis, p[0]) * reference_direction_;
@@ -172,6 +304,7 @@ GraspGeometry GraspProblem::geometry(const Eigen::VectorXd& p) const {
   const double height = (point - axis_p1_).dot(axis);
   g.margin = mouth_top_ - (height + finger_top);
   g.base_clearance = height + hand_bottom - base_height_;
+  g.width = width_;
   return g;
 }
 
@@ -180,12 +313,20 @@ Evaluation GraspProblem::evaluate(const Eigen::VectorXd& p) const { return evalu
 Evaluation GraspProblem::evaluateInto(const Eigen::VectorXd& p, GraspPlan* plan) const {
   const GraspParameters& k = parameters_;
   const GraspGeometry g = geometry(p);
+  double score = 1.0;
+  if (family_ == GraspFamily::Rim) {
+    // The rim's own aspects: a grippable place, the lean, room for the pads; then the arm as below.
+    if (!g.on_part) return Evaluation::invalid(kNoRim);
+    if (g.tilt > k.max_rim_tilt) return Evaluation::invalid(kTilt);
+    if (g.margin < 0.0) return Evaluation::invalid(kRimShallow);
+    score -= k.rim_penalty + k.tilt_penalty * g.tilt / kPi;
+    return armAspect(g, p, score, plan);
+  }
   // Cheap geometric aspects first: (3) tilt and (4) margin.
   if (std::abs(g.tilt) > k.max_tilt) return Evaluation::invalid(kTilt);
   if (g.margin < k.min_margin) return Evaluation::invalid(kMargin);
   if (g.base_clearance < k.min_base_clearance) return Evaluation::invalid(kBase);
 
-  double score = 1.0;
   score -= k.tilt_penalty * std::abs(g.tilt) / kPi;
   if (g.margin < k.good_margin) score -= (k.good_margin - g.margin) / k.good_margin;
   // (1) An off-centre mouth should lie on the pouring side of the gripper (a handle's mouth lies
@@ -200,7 +341,12 @@ Evaluation GraspProblem::evaluateInto(const Eigen::VectorXd& p, GraspPlan* plan)
   const Vec3 x = g.grasp_frame.linear().col(0);
   if (wrist_direction_.squaredNorm() > 0.0)
     score -= k.wrist_penalty * std::abs(signedAngle(wrist_direction_, x, Vec3::UnitZ())) / kPi;
+  return armAspect(g, p, score, plan);
+}
 
+Evaluation GraspProblem::armAspect(const GraspGeometry& g, const Eigen::VectorXd& p, double score,
+                                   GraspPlan* plan) const {
+  const GraspParameters& k = parameters_;
   // (5) Pre-grasp and grasp IK-solvable and collision-free: from the current joints first; when
   // the pose is reachable but that arm shape fails, from the fixed seeds (ours).
   const Situation& s = context_.situation();
@@ -224,7 +370,7 @@ Evaluation GraspProblem::evaluateInto(const Eigen::VectorXd& p, GraspPlan* plan)
     plan->pregrasp_joints = path.front();
     plan->approach_joints = path;
     plan->approach_opening = approach_opening_;
-    plan->close_opening = context_.model().clampOpening(k.close_factor * width_);
+    plan->close_opening = context_.model().clampOpening(k.close_factor * g.width);
     plan->source_in_tool = g.grasp_pose.inverse(Eigen::Isometry) * s.source_pose;
   }
   return Evaluation::of(score);
@@ -288,19 +434,17 @@ GraspPlan GraspPlanner::doSolve(const GraspRequest& request, const Termination& 
   // grasp can hold is an outcome, not misuse: with no family left the pour is refused with why.
   std::vector<GraspFamily> families;
   std::string refused;
-  const auto consider = [&](GraspFamily family, const GraspCylinder& part) {
-    if (part.width <= k.max_width) {
-      families.push_back(family);
-      return;
-    }
-    refused += std::string(refused.empty() ? "" : "; ") + "its " + (family == GraspFamily::Handle ? "handle's" : "graspable") +
-               " width " + std::to_string(part.width) + " m exceeds the widest grasp, " + std::to_string(k.max_width) + " m";
+  const auto consider = [&](GraspFamily family) {
+    const std::string why = graspFamilyRefusal(context.model(), s.source, family, k);
+    if (why.empty()) families.push_back(family);
+    else refused += std::string(refused.empty() ? "" : "; ") + toString(family) + ": " + why;
   };
   if (request.family) {
-    consider(*request.family, familyCylinder(s.source, *request.family, "request.family"));
+    if (*request.family != GraspFamily::Rim) familyCylinder(s.source, *request.family, "request.family");
+    consider(*request.family);
   } else {
-    consider(GraspFamily::Body, familyCylinder(s.source, GraspFamily::Body, "request.situation.source"));
-    if (s.source.handle) consider(GraspFamily::Handle, s.source.handle->bar);
+    for (GraspFamily family : {GraspFamily::Body, GraspFamily::Handle, GraspFamily::Rim})
+      if (family != GraspFamily::Handle || s.source.handle) consider(family);
   }
   if (families.empty()) {
     plan.status = PlanStatus::Infeasible;
@@ -311,6 +455,9 @@ GraspPlan GraspPlanner::doSolve(const GraspRequest& request, const Termination& 
     bool found = false;
     std::string failures;
     for (GraspFamily family : families) {
+      // The rim is the last resort: a thin wall held from above by friction carries less than a
+      // body or a handle, so it is planned only when neither gave a valid plan.
+      if (family == GraspFamily::Rim && found) break;
       GraspRequest one = request;
       one.family = family;
       const GraspProblem problem(context, one);  // sets the situation, so before the scale

@@ -8,6 +8,7 @@ decant_layer(model
     parametric_gripper.cpp
     srdf.cpp
     container_model.cpp
+    container_rim.cpp
     container_writer.cpp
     container_family.cpp
     inner_volume.cpp

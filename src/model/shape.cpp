@@ -3,6 +3,7 @@
 #include "decant/core/error.hpp"
 #include "decant/core/units.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace decant {
@@ -76,6 +77,19 @@ double Shape::volume() const {
     case Type::Capsule: return kPi * size.x() * size.x() * size.y() + 4.0 / 3.0 * kPi * std::pow(size.x(), 3);
   }
   return 0.0;
+}
+
+bool Shape::contains(const Vec3& point) const {
+  switch (type) {
+    case Type::Box: return (point.cwiseAbs() - halfExtents()).maxCoeff() <= 0.0;
+    case Type::Sphere: return point.norm() <= size.x();
+    case Type::Cylinder: return std::abs(point.z()) <= 0.5 * size.y() && point.head<2>().norm() <= size.x();
+    case Type::Capsule: {
+      const double along = std::clamp(point.z(), -0.5 * size.y(), 0.5 * size.y());
+      return (point - Vec3(0.0, 0.0, along)).norm() <= size.x();
+    }
+  }
+  return false;
 }
 
 const char* toString(Shape::Type type) {

@@ -9,6 +9,7 @@
 #include "decant/kinematics/kinematic_data.hpp"
 #include "decant/kinematics/situation_kinematics.hpp"
 #include "decant/kinematics/trajectory_sampling.hpp"
+#include "decant/model/container_rim.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -121,6 +122,7 @@ struct SimulatedRobot::Impl {
 
   // Pouring control.
   std::optional<Pose> edge_in_tool;
+  std::optional<GraspCylinder> rim_part;  ///< The rim's wall the fingers last closed on (closingPart).
   PouringCommand command;
   double theta = 0.0;
   Pose edge_reference = Pose::Identity(); ///< Integrated desired edge pose (no IK drift accumulates).
@@ -360,7 +362,38 @@ struct SimulatedRobot::Impl {
   const GraspCylinder* closingPart(double from, double to) {
     if (closesOn(*state.source.graspable, from, to)) return &*state.source.graspable;
     if (state.source.handle && closesOn(state.source.handle->bar, from, to)) return &state.source.handle->bar;
-    return nullptr;
+    rim_part = rimPart(from, to);
+    return rim_part ? &*rim_part : nullptr;
+  }
+
+  /// The source's wall at its rim when the fingers straddle it from above (containerRim): the tool
+  /// point within grasp_tolerance of the wall's middle line and below the rim by at most the free
+  /// depth, the fingers closing across the wall and the approach within max_grasp_tilt of straight
+  /// down along the rim, the wall's thickness between `to` and `from`. As a short bar along the rim
+  /// at the tool's height; none when the fingers are not at the rim so.
+  std::optional<GraspCylinder> rimPart(double from, double to) {
+    const Pose inverse = state.source_pose.inverse(Eigen::Isometry);
+    const Pose tool = toolPose(state.joints);
+    const Vec3 at = inverse * tool.translation();
+    const Vec3 closing = inverse.linear() * (tool.linear() * gripper.opening_axis);
+    const Vec3 approach = inverse.linear() * (tool.linear() * gripper.approach_axis);
+    const RimSite* site = nullptr;  // the rim's place nearest the tool point
+    const ContainerRim rim = containerRim(state.source);
+    for (const RimSite& candidate : rim.sites)
+      if (!site || (at - candidate.point).head<2>().norm() < (at - site->point).head<2>().norm()) site = &candidate;
+    if (site == nullptr || !(to <= site->wall && site->wall <= from)) return std::nullopt;
+    const Vec3 offset = at - site->point;
+    const double below = -offset.z();
+    const double tilt = options.max_grasp_tilt;
+    if (std::abs(offset.dot(site->outward)) > options.grasp_tolerance || below < 0.0 || below > site->depth)
+      return std::nullopt;
+    if (std::abs(closing.dot(site->outward)) < std::cos(tilt) - 1e-9) return std::nullopt;
+    if (std::abs(approach.dot(site->outward)) > std::sin(tilt) + 1e-9 || -approach.z() < std::cos(tilt) - 1e-9)
+      return std::nullopt;
+    const Vec3 tangent = Vec3::UnitZ().cross(site->outward);
+    const Vec3 middle = site->point - below * Vec3::UnitZ();
+    return GraspCylinder{middle - 0.01 * tangent, middle + 0.01 * tangent, site->wall};
+    return std::nullopt;
   }
 
   /// True when closing from `from` to `to` holds `cylinder`, a part of the source.

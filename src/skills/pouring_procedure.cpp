@@ -437,8 +437,9 @@ struct PouringProcedure::Impl {
   void planPour(StateMachine& m) {
     const Situation pour_situation = now();
     PourParameters k = parameters.pour;
-    // Held by a handle, the source pours by a wrist pitch as well as a roll (a kettle's spout ahead).
-    if (grasp.family == GraspFamily::Handle) k.tip_about_closing_axis = true;
+    // Held by a handle, the source pours by a wrist pitch as well as a roll (a kettle's spout ahead);
+    // held at the rim from above, it tips about the fingers' closing line, pouring to the side.
+    if (grasp.family != GraspFamily::Body) k.tip_about_closing_axis = true;
     const Vec3 mouth = situation.source.mouthCentre();
     const double radius = std::sqrt(InnerVolume(situation.source).footprintArea() / kPi);  // equivalent inner radius
     if (mouth.head<2>().norm() > parameters.offcentre_share * radius) {

@@ -91,7 +91,7 @@ if(DECANT_BUILD_BENCHMARKS)
   decant_cli_expect(cli.bench_success_models_missing 2 "container folder '/nonexistent_models' does not exist"
     bench success --models /nonexistent_models --trials 2)
   decant_cli_expect(cli.bench_success_models_unusable 2
-    "no source container is usable \\(jar_wide: graspable width 0.200 m exceeds the grasp planner's max_width"
+    "no source container is usable \\(jar_wide: body: its graspable width 0.200 m exceeds the widest grasp, max_width 0.080 m; rim: its rim: no place"
     bench success --models ${CMAKE_CURRENT_SOURCE_DIR}/data/models_unusable --trials 2)
   decant_cli_expect(cli.bench_planners_models_unusable 2 "no source container is usable \\(jar_wide:"
     bench planners --models ${CMAKE_CURRENT_SOURCE_DIR}/data/models_unusable --situations 2)

@@ -153,13 +153,107 @@ TEST(GraspPlanner, AContainerTooWideForTheFingersIsHeldByItsHandle) {
   const GraspPlan body = planInContext<GraspPlanner>(*context, request);
   EXPECT_EQ(body.status, PlanStatus::Infeasible);
   EXPECT_NE(body.report.message.find("graspable width 0.12"), std::string::npos) << body.report.message;
-  // Without its handle the jug cannot be held at all.
+  // Without its handle the jug is held at its rim (a 5 mm wall).
   setup.situation.source.handle.reset();
   auto plain = setup.context();
   request.family.reset();
-  const GraspPlan none = planInContext<GraspPlanner>(*plain, request);
+  const GraspPlan rim = planInContext<GraspPlanner>(*plain, request);
+  ASSERT_TRUE(rim.ok()) << rim.report.message << " (" << testing::invalidReasons(rim.report) << ")";
+  EXPECT_EQ(rim.family, GraspFamily::Rim);
+  // With a wall too thick to straddle as well (a 40 mm mouth), no family can hold it, and each says why.
+  for (Vec3& m : setup.situation.source.mouth) m.head<2>() *= 0.02 / 0.055;
+  setup.situation.source.inner.mouth_opening = 0.04;
+  auto thick = setup.context();
+  const GraspPlan none = planInContext<GraspPlanner>(*thick, request);
   EXPECT_EQ(none.status, PlanStatus::Infeasible);
-  EXPECT_NE(none.report.message.find("no grasp can hold 'jug_wide'"), std::string::npos) << none.report.message;
+  for (const char* part : {"no grasp can hold 'jug_wide'", "body: its graspable width 0.120 m", "rim: its rim: no place",
+                           "a wall thicker than 12 mm"})
+    EXPECT_NE(none.report.message.find(part), std::string::npos) << part << " in: " << none.report.message;
+}
+
+/// A short wide cup (issue 18 §4's case): 96 mm across, 56 mm tall, a 3 mm wall; too wide for the
+/// body grasp and shorter than a side grasp's fingers.
+ContainerModel shortWideCup(const ContainerModel& base) {
+  ContainerModel cup = base;
+  cup.name = "cup_short_wide";
+  cup.graspable = GraspCylinder{Vec3(0, 0, 0.01), Vec3(0, 0, 0.05), 0.096};
+  cup.handle.reset();
+  cup.collision = {{"body", Shape::cylinder(0.048, 0.056), Pose(Eigen::Translation3d(0, 0, 0.028))}};
+  cup.bounding_box = boundingBox(cup.collision);
+  cup.mouth.clear();
+  for (int i = 0; i < 64; ++i) cup.mouth.emplace_back(0.045 * std::cos(kPi * i / 32), 0.045 * std::sin(kPi * i / 32), 0.056);
+  cup.inner = InnerGeometry{};
+  cup.inner.radius = 0.045;
+  cup.inner.bottom = 0.004;
+  cup.inner.height = 0.052;
+  cup.inner.mouth_opening = 0.09;
+  return cup;
+}
+
+class RimGrasp : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RimGrasp, AShortWideCupIsHeldAcrossItsWallFromAboveAndTheSimulatorHoldsIt) {
+  SceneSetup setup(GetParam());
+  setup.situation.source = shortWideCup(setup.situation.source);
+  auto context = setup.context();
+  GraspRequest request;
+  request.stack.seed = 3;
+  const GraspPlan plan = planInContext<GraspPlanner>(*context, request);
+  ASSERT_TRUE(plan.ok()) << plan.report.message << " (" << testing::invalidReasons(plan.report) << ")";
+  EXPECT_EQ(plan.family, GraspFamily::Rim);
+  const GripperModel& gripper = *setup.model->robot().gripper;
+  const Pose& cup = setup.situation.source_pose;
+  const Vec3 point = cup.inverse(Eigen::Isometry) * plan.grasp_pose.translation();
+  // The tool point on the wall's middle (46.5 mm out), below the rim by at least rim_min_depth.
+  EXPECT_NEAR(point.head<2>().norm(), 0.0465, 0.001);
+  EXPECT_LT(point.z(), 0.056 - GraspParameters{}.rim_min_depth + 1e-9);
+  EXPECT_GT(point.z(), 0.004);
+  // The fingers close across the wall (radially) and come down within max_rim_tilt of vertical.
+  const Vec3 closing = cup.linear().transpose() * (plan.grasp_pose.linear() * gripper.opening_axis);
+  const Vec3 approach = cup.linear().transpose() * (plan.grasp_pose.linear() * gripper.approach_axis);
+  EXPECT_GT(std::abs(closing.dot(Vec3(point.x(), point.y(), 0.0).normalized())), std::cos(deg2rad(3.0)));  // a 64-gon
+  EXPECT_LT(approach.z(), -std::cos(GraspParameters{}.max_rim_tilt) + 1e-9);
+  // The pre-grasp is above the rim: the fingertips clear it.
+  const Vec3 pre = cup.inverse(Eigen::Isometry) * plan.pregrasp_pose.translation();
+  EXPECT_GT(pre.z(), 0.056 + 0.02);
+  EXPECT_NEAR(plan.close_opening, setup.model->clampOpening(0.9 * 0.003), 4e-4);
+  // The simulator holds the cup by its wall.
+  Situation at_grasp = setup.situation;
+  at_grasp.joints = plan.pregrasp_joints;
+  at_grasp.gripper_opening = plan.approach_opening;
+  SimulatedRobot robot(setup.model, at_grasp, setup.library.material("rice"), 0.05, SimulatedRobotOptions{});
+  ASSERT_TRUE(robot.executeTrajectory(plan.approach).ok);
+  ASSERT_TRUE(robot.moveGripper(plan.close_opening).ok);
+  EXPECT_TRUE(robot.holding());
+  EXPECT_NEAR(robot.gripperOpening(), 0.003, 6e-4);
+  // The same plan's rim problem is filed under its own planner.
+  GraspRequest rim_request = inContext<GraspRequest>(*context);
+  rim_request.situation.source = setup.situation.source;
+  rim_request.family = GraspFamily::Rim;
+  EXPECT_EQ(describeProblem(*setup.model, rim_request).planner, "grasp_rim");
+}
+
+INSTANTIATE_TEST_SUITE_P(ShippedArms, RimGrasp, ::testing::Values("iiwa14_default", "pr2_left_default"));
+
+TEST(RimGrasp, TheFingersBesideTheWallButNotOnItHoldNothing) {
+  SceneSetup setup("iiwa14_default");
+  setup.situation.source = shortWideCup(setup.situation.source);
+  auto context = setup.context();
+  GraspRequest request;
+  request.stack.seed = 3;
+  request.family = GraspFamily::Rim;
+  const GraspPlan plan = planInContext<GraspPlanner>(*context, request);
+  ASSERT_TRUE(plan.ok()) << plan.report.message;
+  // The cup moved 2 cm outwards from where the plan was made: the fingers close beside the wall.
+  Situation moved = setup.situation;
+  const Vec3 out = (plan.grasp_pose.translation() - moved.source_pose.translation()).normalized();
+  moved.source_pose.translation() += 0.02 * Vec3(out.x(), out.y(), 0.0).normalized();
+  moved.joints = plan.pregrasp_joints;
+  moved.gripper_opening = plan.approach_opening;
+  SimulatedRobot robot(setup.model, moved, setup.library.material("rice"), 0.05, SimulatedRobotOptions{});
+  robot.executeTrajectory(plan.approach);
+  robot.moveGripper(plan.close_opening);
+  EXPECT_FALSE(robot.holding());
 }
 
 TEST(GraspPlanner, GeometryFollowsTheParameters) {
@@ -252,6 +346,7 @@ TEST(GraspPlanner, AFarLowSourceIsApproachedInStepsWithinTheJointStep) {
   auto context = setup.context();
   GraspRequest request;
   request.stack.seed = 3;
+  request.family = GraspFamily::Body;  // the side approach's steps (the rim, from above, would serve)
   request.parameters.approach_steps = 1;
   request.parameters.arm_candidates = 0;
   const GraspPlan single = planInContext<GraspPlanner>(*context, request);

@@ -42,6 +42,8 @@ struct Shape {
   Eigen::AlignedBox3d boundingBox(const Pose& pose) const;
   /// Volume in m^3.
   double volume() const;
+  /// True when `point`, in the shape's own frame, lies inside the solid or on its surface.
+  bool contains(const Vec3& point) const;
 };
 
 /// Name of a shape type as used in model files: "box", "sphere", "cylinder", "capsule".

@@ -35,6 +35,14 @@ struct GraspParameters {
   /// Ours: when the grasp's IK from the pre-grasp fails or jumps, the approach is followed in this
   /// many straight steps, each IK seeded from the one before.
   int approach_steps = 4;
+  /// Ours (issue 18 §4), the rim family: the fingers straddle the wall at the mouth from above.
+  double max_rim_tilt = deg2rad(30.0);  ///< The approach within this of straight down, leaning along the rim [rad].
+  double rim_penalty = 0.3;            ///< Score penalty of a rim grasp (a thin wall held from above), so a valid body or handle grasp wins.
+  double rim_approach_clearance = 0.012;///< Opening while approaching the rim = wall + this [m].
+  double rim_pregrasp_clearance = 0.03;///< The pre-grasp's fingertips this far above the (inflated) rim [m].
+  double rim_min_depth = 0.006;        ///< The rim at least this far below the tool point (the pads on the wall) [m].
+  double rim_palm_clearance = 0.005;   ///< The rim stays this far below the fingers' root (the palm) [m].
+  double rim_finger_clearance = 0.003; ///< The inner finger clears the mouth's far side by this [m].
   /// Stack constants: 1000 evaluations, sigma0 0.7 pi, init guess (3, [200, 4000]), db (3, 1000)
   /// (REFERENCE §1); ours: the tolerances (score changes below 1e-3 and steps below 0.02 rad or
   /// 0.02 of the height range mean nothing to a grasp), the 0.25 situation radius of warm starts

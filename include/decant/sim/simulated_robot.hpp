@@ -39,7 +39,10 @@
 //   options.max_grasp_tilt (45 deg) of orthogonal to the cylinder axis, and the cylinder's width
 //   lies between the target and the current opening; the fingers stop at the width and the source
 //   is held where it is (source_in_tool = tool^-1 * source). A source with a handle is held by the
-//   handle's bar by the same rule, tried after its body's cylinder. Only moveGripper grasps and releases;
+//   handle's bar by the same rule, tried after its body's cylinder; last, by its rim
+//   (containerRim), when the tool point lies within grasp_tolerance of the wall's middle below the
+//   rim (no deeper than the wall is free), the fingers close across the wall and the approach is
+//   within max_grasp_tilt of straight down, the wall's thickness between the two openings. Only moveGripper grasps and releases;
 //   gripper openings inside a trajectory move the fingers (collision-checked) but are ignored
 //   while holding.
 // - Release: opening beyond the width lets the source go where it is; it must stand on the table
