@@ -173,7 +173,7 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
     }
     // Pouring situations: a feasible draw grasped by the grasp planner (construction, not measurement).
     std::vector<Labelled> pours;
-    std::vector<bool> by_handle;  // held by a handle or the rim: it may tip about the closing axis (PourParameters)
+    std::vector<GraspFamily> held_by;  // a handle or the rim: the pour may tip as the procedure lets it (PourParameters)
     for (long i = 0; i < count; ++i) {
       for (int attempt = 0;; ++attempt) {
         if (attempt == kMaxRedraws) throw Error("bench planners: no graspable situation found for a pour");
@@ -190,7 +190,7 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
         Labelled l{s, !infeasible(i)};
         if (!l.feasible) l.situation.obstacles = SituationGenerator::enclosure(s);
         pours.push_back(l);
-        by_handle.push_back(grasp.family != GraspFamily::Body);
+        held_by.push_back(grasp.family);
         break;
       }
     }
@@ -237,7 +237,8 @@ int runPlannersBench(const PlannersBenchSettings& settings, std::ostream& out) {
             [&](std::size_t i, const Situation& situation, std::uint64_t s, const ExperienceStore* store) {
               PourRequest r;
               r.situation = situation;
-              r.parameters.tip_about_closing_axis = by_handle[i];
+              r.parameters.tip_about_closing_axis = held_by[i] != GraspFamily::Body;
+              r.parameters.tip_away_from_fingers = held_by[i] == GraspFamily::Rim;
               r.stack.seed = s;
               r.store = store;
               return r;

@@ -133,6 +133,7 @@ PourProblem::PourProblem(PlannerContext& context, const PourRequest& request)
   tool_in_source_ = s.source_in_tool->inverse(Eigen::Isometry);
   approach_in_source_ = tool_in_source_.linear() * context.model().robot().gripper->approach_axis;
   closing_in_source_ = tool_in_source_.linear() * context.model().robot().gripper->opening_axis;
+  across_in_source_ = approach_in_source_.cross(closing_in_source_).normalized();
   forward_ = s.base_pose.linear().col(0);
   forward_.z() = 0.0;
   require(forward_.norm() > 1e-6, "request.situation.base_pose", "the robot's forward axis is vertical");
@@ -169,8 +170,15 @@ Evaluation PourProblem::evaluateInto(const Eigen::VectorXd& p, PourPlan* plan) c
   const auto angleTo = [&](const Vec3& axis) {
     return std::acos(std::clamp(std::abs(edge.frame.col(0).dot(axis)), 0.0, 1.0));
   };
-  const double gripper_angle = k.tip_about_closing_axis ? std::min(angleTo(approach_in_source_), angleTo(closing_in_source_))
-                                                        : angleTo(approach_in_source_);
+  double gripper_angle = angleTo(approach_in_source_);
+  if (k.tip_about_closing_axis) gripper_angle = std::min(gripper_angle, angleTo(closing_in_source_));
+  if (k.tip_away_from_fingers) {
+    // Only over the lip on the mouth's far side from the fingers (the tool point), in the mouth's plane.
+    const Vec3 centre = s.source.mouthCentre();
+    const Eigen::Vector2d lip = (edge.point - centre).head<2>();
+    const Eigen::Vector2d fingers = (tool_in_source_.translation() - centre).head<2>();
+    if (lip.dot(fingers) < 0.0) gripper_angle = std::min(gripper_angle, angleTo(across_in_source_));
+  }
   if (gripper_angle > k.max_gripper_angle) return Evaluation::invalid(kGripper);
 
   // x_pl on the receiver: between its edge point and its centre, raised, then tilted about x.

@@ -438,8 +438,10 @@ struct PouringProcedure::Impl {
     const Situation pour_situation = now();
     PourParameters k = parameters.pour;
     // Held by a handle, the source pours by a wrist pitch as well as a roll (a kettle's spout ahead);
-    // held at the rim from above, it tips about the fingers' closing line, pouring to the side.
+    // held at the rim from above, it tips about the fingers' closing line, pouring to the side, or
+    // away from the hand over the far lip.
     if (grasp.family != GraspFamily::Body) k.tip_about_closing_axis = true;
+    if (grasp.family == GraspFamily::Rim) k.tip_away_from_fingers = true;
     const Vec3 mouth = situation.source.mouthCentre();
     const double radius = std::sqrt(InnerVolume(situation.source).footprintArea() / kPi);  // equivalent inner radius
     if (mouth.head<2>().norm() > parameters.offcentre_share * radius) {

@@ -14,6 +14,7 @@ namespace decant {
 namespace {
 
 using testing::SceneSetup;
+using testing::shortWideCup;
 using testing::inContext;
 using testing::planInContext;
 
@@ -169,25 +170,6 @@ TEST(GraspPlanner, AContainerTooWideForTheFingersIsHeldByItsHandle) {
   for (const char* part : {"no grasp can hold 'jug_wide'", "body: its graspable width 0.120 m", "rim: its rim: no place",
                            "a wall thicker than 12 mm"})
     EXPECT_NE(none.report.message.find(part), std::string::npos) << part << " in: " << none.report.message;
-}
-
-/// A short wide cup (issue 18 §4's case): 96 mm across, 56 mm tall, a 3 mm wall; too wide for the
-/// body grasp and shorter than a side grasp's fingers.
-ContainerModel shortWideCup(const ContainerModel& base) {
-  ContainerModel cup = base;
-  cup.name = "cup_short_wide";
-  cup.graspable = GraspCylinder{Vec3(0, 0, 0.01), Vec3(0, 0, 0.05), 0.096};
-  cup.handle.reset();
-  cup.collision = {{"body", Shape::cylinder(0.048, 0.056), Pose(Eigen::Translation3d(0, 0, 0.028))}};
-  cup.bounding_box = boundingBox(cup.collision);
-  cup.mouth.clear();
-  for (int i = 0; i < 64; ++i) cup.mouth.emplace_back(0.045 * std::cos(kPi * i / 32), 0.045 * std::sin(kPi * i / 32), 0.056);
-  cup.inner = InnerGeometry{};
-  cup.inner.radius = 0.045;
-  cup.inner.bottom = 0.004;
-  cup.inner.height = 0.052;
-  cup.inner.mouth_opening = 0.09;
-  return cup;
 }
 
 class RimGrasp : public ::testing::TestWithParam<const char*> {};

@@ -1,12 +1,14 @@
 #pragma once
 // Shared set-up of the planner tests: a shipped scene, its robot and a planning context.
 
+#include "decant/core/units.hpp"
 #include "decant/kinematics/situation_kinematics.hpp"
 #include "decant/learners/termination.hpp"
 #include "decant/model/model_library.hpp"
 #include "decant/planners/plan_report.hpp"
 #include "decant/planners/planner_context.hpp"
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <utility>
@@ -33,6 +35,25 @@ struct SceneSetup {
     return c;
   }
 };
+
+/// A short wide cup (issue 18 §4's case): 96 mm across, 56 mm tall, a 3 mm wall; too wide for the
+/// body grasp and shorter than a side grasp's fingers.
+inline ContainerModel shortWideCup(const ContainerModel& base) {
+  ContainerModel cup = base;
+  cup.name = "cup_short_wide";
+  cup.graspable = GraspCylinder{Vec3(0, 0, 0.01), Vec3(0, 0, 0.05), 0.096};
+  cup.handle.reset();
+  cup.collision = {{"body", Shape::cylinder(0.048, 0.056), Pose(Eigen::Translation3d(0, 0, 0.028))}};
+  cup.bounding_box = boundingBox(cup.collision);
+  cup.mouth.clear();
+  for (int i = 0; i < 64; ++i) cup.mouth.emplace_back(0.045 * std::cos(kPi * i / 32), 0.045 * std::sin(kPi * i / 32), 0.056);
+  cup.inner = InnerGeometry{};
+  cup.inner.radius = 0.045;
+  cup.inner.bottom = 0.004;
+  cup.inner.height = 0.052;
+  cup.inner.mouth_opening = 0.09;
+  return cup;
+}
 
 /// Every invalid reason of a plan's search with its count ("ik pregrasp: 12; tilt: 40; "): what a
 /// failed expectation prints beside the report's message, which names only the most common.

@@ -212,6 +212,42 @@ TEST(PourPlanner, EnclosedReceiverEndsWithinBudgetWithoutAPlan) {
   EXPECT_LE(plan.report.statistics.evaluations, k.init_guess_tries + k.init_guess_more_tries + k.max_evaluations);
 }
 
+TEST(PourPlanner, ARimHeldSourceTipsAwayFromTheFingersOverTheFarLipOnly) {
+  // The short wide cup held at its rim from above: the far lip's tangent lies across both the
+  // approach (down) and the closing axis (radial), so only tip_away_from_fingers lets it pour there;
+  // the near lip, over the fingers, stays refused with it.
+  SceneSetup setup("iiwa14_default");
+  setup.situation.source = testing::shortWideCup(setup.situation.source);
+  auto grasp_context = setup.context();
+  GraspRequest grasp_request;
+  grasp_request.stack.seed = 3;
+  const GraspPlan grasp = planInContext<GraspPlanner>(*grasp_context, grasp_request);
+  ASSERT_TRUE(grasp.ok()) << grasp.report.message;
+  ASSERT_EQ(grasp.family, GraspFamily::Rim);
+  Situation held = setup.situation;
+  held.joints = grasp.grasp_joints;
+  held.gripper_opening = grasp.close_opening;
+  held.source_in_tool = grasp.source_in_tool;
+  const Vec3 fingers = held.source_in_tool->inverse(Eigen::Isometry).translation();
+  const double near = std::atan2(fingers.y(), fingers.x());
+  PlannerContext context(setup.model);
+  context.setSituation(held);
+  PourRequest request;
+  request.stack.seed = 4;
+  request.parameters.tip_about_closing_axis = true;
+  request.parameters.source_window = Eigen::Vector2d(near + kPi - 0.1, near + kPi + 0.1);
+  const PourPlan side_only = planInContext<PourPlanner>(context, request);
+  EXPECT_EQ(side_only.status, PlanStatus::Infeasible) << side_only.report.message;
+  EXPECT_TRUE(failedOnOrientationOnly(side_only)) << side_only.report.message;
+  request.parameters.tip_away_from_fingers = true;
+  const PourPlan away = planInContext<PourPlanner>(context, request);
+  EXPECT_EQ(away.report.statistics.invalid_reasons.count("tipping axis vs gripper"), 0u)
+      << testing::invalidReasons(away.report);
+  request.parameters.source_window = Eigen::Vector2d(near - 0.1, near + 0.1);
+  const PourPlan over_fingers = planInContext<PourPlanner>(context, request);
+  EXPECT_TRUE(failedOnOrientationOnly(over_fingers)) << over_fingers.report.message;
+}
+
 TEST(PourPlanner, AWindowWithNoTippingAxisTheWristRollsAboutFailsOnOrientationOnly) {
   // The source window around the mouth edge in front of the fingers: its tangent, the tipping axis,
   // lies across the approach axis, so no sample passes the gripper check at any height.

@@ -26,6 +26,11 @@ struct PourParameters {
   /// as a kettle held by its handle pours from the spout ahead of the hand); the gripper angle is
   /// then the smaller of the two. The pouring procedure sets it for a handle grasp.
   bool tip_about_closing_axis = false;
+  /// Ours (issue 18 §4): the source may also tip about the tool axis across the approach and the
+  /// closing axes, over the lip on the mouth's far side from the fingers (a bowl held at its rim
+  /// tipped away from the hand; the stream leaves the fingers dry). The procedure sets it for a
+  /// rim grasp.
+  bool tip_away_from_fingers = false;
   double margin_factor = 1.15;           ///< Container collision scale while planning.
   double max_lowering_joint_step = 0.6;  ///< Ours: largest joint change between pre-pour and pour [rad].
   double lowering_speed = 0.05;          ///< Ours: tool speed from pre-pour down to the pour location [m/s].

@@ -6,7 +6,8 @@
 // the edge point. The receiver location is raised 0.03 m and rotated about x by the source's
 // initial pouring angle; the pre-pour location is 0.12 m above it. Evaluation: the tipping axis
 // within +-70 deg of the robot's forward axis, the source's tipping axis within 45 deg of the
-// gripper's approach axis (or, with tip_about_closing_axis, of the fingers' closing axis), and the
+// gripper's approach axis (or, with tip_about_closing_axis, of the fingers' closing axis; with
+// tip_away_from_fingers, of the axis across both, for a lip on the far side from the fingers), and the
 // pre-pour state valid with the source held. Ours beyond the
 // seed: the pouring state must be reachable from the pre-pour state and collision-free along the
 // way down; where the source's body (a bottle's shoulder) would touch the receiver, the pouring
@@ -119,6 +120,7 @@ private:
   Pose tool_in_source_;                  ///< Inverse of situation.source_in_tool.
   Vec3 approach_in_source_;              ///< The gripper's approach axis in the source frame.
   Vec3 closing_in_source_;               ///< The fingers' closing axis in the source frame.
+  Vec3 across_in_source_;                ///< approach x closing, the tool's third axis, in the source frame.
   Vec3 forward_;                         ///< The robot's forward axis in the world xy plane.
   MouthOutline receiver_mouth_;          ///< The receiver's mouth seen from above.
   double landing_radius_ = 0.0;          ///< Half the stream's width plus the landing margin [m].
