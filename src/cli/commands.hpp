@@ -105,6 +105,7 @@ struct ReportSettings {
   std::optional<double> score;               ///< --score S (with --success).
   std::string stage;                         ///< --stage STAGE: where the execution failed.
   std::string reason;                        ///< --reason TEXT.
+  std::string grasp_family;                  ///< --family NAME (grasp): the family the plan was made for.
 };
 /// Adds `decant report` and its planners to `app`, their options bound to `settings`; returns `report`.
 CLI::App* addReportCommand(CLI::App& app, ReportSettings& settings);

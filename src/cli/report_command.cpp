@@ -41,6 +41,10 @@ CLI::App* addReportCommand(CLI::App& app, ReportSettings& settings) {
                         "path or operator; stored as a bad example (poisoning)")
         ->type_name("STAGE")->group(outcome);
     command->add_option("--reason", settings.reason, "free text for people")->type_name("TEXT")->group(outcome);
+    if (std::string(kind.name) == "grasp")
+      command->add_option("--family", settings.grasp_family,
+                          "the grasp family the plan was made for (the plan's `family`): body (default), handle or rim")
+          ->type_name("NAME")->group(outcome);
     addClientOptions(*command, settings.options, kind.options);
     command->parse_complete_callback([&settings, name = std::string(kind.name)] { settings.kind = name; });
   }
@@ -73,6 +77,7 @@ int runReport(const ReportSettings& settings) {
   request.set_score(settings.score.value_or(0.0));
   request.set_stage(stage);
   request.set_reason(settings.reason);
+  request.set_grasp_family(settings.grasp_family);
   if (kind == "path") {
     *request.mutable_path() = buildPathRequest(*client, options, request.situation());
     request.mutable_path()->clear_situation();  // planned in the outcome's situation

@@ -18,8 +18,8 @@
 namespace decant::cli {
 namespace {
 
-/// The planners whose entries the service stores (ReportOutcomeRequest.planner).
-constexpr const char* kPlanners[] = {"grasp", "pour", "path", "regrasp"};
+/// The planners whose entries the service stores (ReportOutcomeRequest.planner; a grasp's by family).
+constexpr const char* kPlanners[] = {"grasp", "grasp_handle", "grasp_rim", "pour", "path", "regrasp"};
 
 /// Opens an existing store file; export, stats and prune do not create one.
 std::unique_ptr<SqliteExperienceStore> openExisting(const std::string& path) {

@@ -291,6 +291,25 @@ void requireHeld(const Situation& situation, const std::string& path, const char
         std::string("must be set: the ") + planner + " planner plans for a source held in the gripper");
 }
 
+/// The grasp family `name` names at `field` (none when empty), one the source in `situation` can be
+/// held by: a handle it has, a rim it offers (graspFamilyRefusal); else the field is refused.
+std::optional<GraspFamily> graspFamily(const std::string& name, const std::string& field, const KinematicModel& model,
+                                       const Situation& situation, std::size_t max_bytes) {
+  checkText(name, field, max_bytes);
+  if (name.empty()) return std::nullopt;
+  std::optional<GraspFamily> family;
+  for (GraspFamily f : {GraspFamily::Body, GraspFamily::Handle, GraspFamily::Rim})
+    if (name == toString(f)) family = f;
+  check(family.has_value(), field, "must be one of body, handle, rim; got '" + quotedText(name) + "'");
+  if (*family == GraspFamily::Handle)
+    check(situation.source.handle.has_value(), field, "the source '" + situation.source.name + "' has no handle");
+  if (*family == GraspFamily::Rim) {
+    const std::string refusal = graspFamilyRefusal(model, situation.source, *family, GraspParameters{});
+    check(refusal.empty(), field, "the source '" + situation.source.name + "' cannot be held at its rim: " + refusal);
+  }
+  return family;
+}
+
 void requireFree(const Situation& situation, const std::string& path, const char* what) {
   check(!situation.source_in_tool.has_value(), join(path, "source_in_tool"),
         std::string("must not be set: ") + what + " starts with the source standing free");
@@ -664,6 +683,8 @@ GraspQuery RequestDecoder::grasp(const v1::PlanGraspRequest& request) const {
   GraspParameters& k = query.request.parameters;
   applyParameters(request.options().parameters(), "options", capped(graspParameterTable(), limits_), limits_, k);
   check(k.min_margin <= k.good_margin, "options.parameters[\"good_margin\"]", "must not be below min_margin");
+  query.request.family = graspFamily(request.family(), "family", *query.model, query.request.situation,
+                                     limits_.max_text_bytes);
   return query;
 }
 
@@ -802,6 +823,8 @@ OutcomeQuery RequestDecoder::outcome(const v1::ReportOutcomeRequest& request) co
     check(blamed == query.planner, "stage",
           "a failure at stage '" + request.stage() + "' blames the " + blamed + " planner, not " + query.planner);
   }
+  check(query.planner == "grasp" || request.grasp_family().empty(), "grasp_family",
+        "must not be set for planner '" + query.planner + "' (only a grasp outcome names its family)");
   check(path_planner || !request.has_path(), "path",
         "must not be set for planner '" + query.planner + "' (only a path outcome carries its path query)");
   // The problem the plan was made for, with the planner's default constants: what the store files
@@ -834,6 +857,7 @@ OutcomeQuery RequestDecoder::outcome(const v1::ReportOutcomeRequest& request) co
   } else if (query.planner == "grasp") {
     GraspRequest r;
     r.situation = s;
+    r.family = graspFamily(request.grasp_family(), "grasp_family", model, s, limits_.max_text_bytes);
     query.description = describeProblem(model, r);
   } else if (query.planner == "pour") {
     PourRequest r;

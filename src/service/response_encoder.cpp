@@ -121,6 +121,7 @@ void encodeGraspPlan(const GraspPlan& plan, const KinematicModel& model, v1::Pla
   out->set_close_opening(plan.close_opening);
   encodePose(plan.source_in_tool, out->mutable_source_in_tool());
   encodeTrajectory(plan.approach, model, out->mutable_approach());
+  out->set_family(toString(plan.family));
 }
 
 void encodePourPlan(const PourPlan& plan, const KinematicModel& model, v1::PlanPourLocationResponse* out) {

@@ -83,7 +83,7 @@ set_tests_properties(cli.store_round_trip PROPERTIES ENVIRONMENT "${cli_env}" TI
 add_test(NAME cli.store_stats
   COMMAND decant store stats --store ${CMAKE_CURRENT_BINARY_DIR}/store_round_trip/b.sqlite --json)
 set_tests_properties(cli.store_stats PROPERTIES FIXTURES_REQUIRED cli_store
-  PASS_REGULAR_EXPRESSION "\"entries\":2,\"by_planner\":{\"grasp\":{\"entries\":1,\"poison\":0},\"pour\":{\"entries\":1,\"poison\":1},\"path\":{\"entries\":0,\"poison\":0},\"regrasp\":{\"entries\":0,\"poison\":0}},\"other\":0}")
+  PASS_REGULAR_EXPRESSION "\"entries\":2,\"by_planner\":{\"grasp\":{\"entries\":1,\"poison\":0},\"grasp_handle\":{\"entries\":0,\"poison\":0},\"grasp_rim\":{\"entries\":0,\"poison\":0},\"pour\":{\"entries\":1,\"poison\":1},\"path\":{\"entries\":0,\"poison\":0},\"regrasp\":{\"entries\":0,\"poison\":0}},\"other\":0}")
 
 # The client against a real server on a free loopback port (bearer token from the config).
 add_test(NAME cli.plan_over_server

@@ -60,4 +60,10 @@ grep -q "line 3" "$dir/bad.err" || fail "the import error does not name line 3: 
 "$decant" store prune --store "$dir/c.sqlite" --keep 1 > "$dir/prune.out" || fail "prune failed"
 grep -q "pruned 1 entries of .* (1 left)" "$dir/prune.out" || fail "prune: $(cat "$dir/prune.out")"
 "$decant" store export --store "$dir/c.sqlite" | grep -q '"planner":"pour"' || fail "prune did not keep the newest entry"
+# A rim grasp's outcome is filed under its family (grasp_rim), apart from the body's grasps.
+"$decant" report grasp --scene $scene --parameters 0.1,-0.2,0.5 --success --family rim --store "$dir/d.sqlite" \
+  > /dev/null || fail "report grasp --family rim failed"
+"$decant" store stats --store "$dir/d.sqlite" > "$dir/stats_d.out" || fail "stats d failed"
+grep -q "grasp_rim: 1 entries" "$dir/stats_d.out" || fail "the rim outcome is not grasp_rim's: $(cat "$dir/stats_d.out")"
+grep -q "  grasp: 0 entries" "$dir/stats_d.out" || fail "the rim outcome reached the body's grasps: $(cat "$dir/stats_d.out")"
 echo "store_round_trip: ok"

@@ -54,7 +54,7 @@ constexpr int kMaxDepth = 8;
 
 /// Leaf names whose value is looked up by name: anything else than a known name is refused.
 const std::set<std::string> kLookupFields = {"scene", "robot", "model", "yaml", "material", "planner",
-                                             "stage", "joint_names", "body_a", "body_b"};
+                                             "stage", "joint_names", "body_a", "body_b", "family", "grasp_family"};
 /// Leaf names that must not be empty when set.
 const std::set<std::string> kNonEmptyFields = {"planner", "joint_names", "body_a", "body_b", "model", "yaml"};
 /// Number fields that cannot be negative (sizes, masses, durations, forces, budgets, openings).

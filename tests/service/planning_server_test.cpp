@@ -295,6 +295,33 @@ TEST(PlanningServer, ListsTheShippedRobotsScenesContainersAndMaterials) {
 
 // --- Planning calls ----------------------------------------------------------------------------
 
+TEST(PlanningServer, PlanGraspPlansTheFamilyAskedForAndItsOutcomeIsFiledUnderIt) {
+  TestServer s;
+  v1::PlanGraspRequest request = graspRequest(7);
+  request.set_family("rim");
+  const v1::PlanGraspResponse rim = planGraspOk(*s.stub, request);
+  ASSERT_EQ(rim.report().status(), v1::SUCCESS) << rim.report().message();
+  EXPECT_EQ(rim.family(), "rim");
+  // Reported with its family, the outcome is the rim's experience, not the body's.
+  v1::ReportOutcomeRequest outcome;
+  outcome.set_planner("grasp");
+  *outcome.mutable_situation() = request.situation();
+  outcome.mutable_parameters()->CopyFrom(rim.parameters());
+  outcome.set_success(true);
+  outcome.set_grasp_family(rim.family());
+  v1::ReportOutcomeResponse stored;
+  const grpc::Status status = s.stub->ReportOutcome(context().get(), outcome, &stored);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(s.store->count("grasp_rim"), 1u);
+  EXPECT_EQ(s.store->count("grasp"), 0u);
+  // A family the cup does not offer is refused, naming the field.
+  request.set_family("handle");
+  v1::PlanGraspResponse none;
+  const grpc::Status refused = s.stub->PlanGrasp(context().get(), request, &none);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(refused.error_message().find("family"), std::string::npos) << refused.error_message();
+}
+
 TEST(PlanningServer, PlanGraspReturnsAValidPlanAndIsDeterministicForASeed) {
   TestServer s;
   Kinematics k;
@@ -302,6 +329,7 @@ TEST(PlanningServer, PlanGraspReturnsAValidPlanAndIsDeterministicForASeed) {
   ASSERT_EQ(first.report().status(), v1::SUCCESS);
   ASSERT_EQ(first.parameters_size(), 3);
   EXPECT_TRUE(std::isfinite(first.score()));
+  EXPECT_EQ(first.family(), "body");  // the scene's cup is held by its body
   k.expectToolPose(first.grasp_joints(), first.grasp_pose(), "grasp");
   k.expectToolPose(first.pregrasp_joints(), first.pregrasp_pose(), "pregrasp");
   k.expectWithinLimits(first.grasp_joints(), "grasp");

@@ -505,6 +505,18 @@ TEST(RequestDecoder, OutcomeReports) {
 
   r.set_stage("flow_control");
   expectRefused([&] { decoder().outcome(r); }, "stage", "blames the pour planner, not grasp");
+  r.set_stage("after_grasp");
+
+  // The family the grasp was made for: each is filed apart, and one the source lacks is refused.
+  r.set_grasp_family("rim");
+  EXPECT_EQ(decoder().outcome(r).description.planner, "grasp_rim");
+  r.set_grasp_family("body");
+  EXPECT_EQ(decoder().outcome(r).description.planner, "grasp");
+  r.set_grasp_family("handle");
+  expectRefused([&] { decoder().outcome(r); }, "grasp_family", "has no handle");
+  r.set_grasp_family("lid");
+  expectRefused([&] { decoder().outcome(r); }, "grasp_family", "must be one of body, handle, rim");
+  r.set_grasp_family("");
 
   // The path planner's outcome: its query, planned in the outcome's situation.
   r.set_planner("path");
@@ -518,6 +530,9 @@ TEST(RequestDecoder, OutcomeReports) {
   EXPECT_EQ(p.description.container, "");  // a path means the same for any container
   // The path's features begin with its target's position.
   EXPECT_TRUE(p.description.features.head<3>().isApprox(Vec3(0.5, 0.1, 0.6)));
+  r.set_grasp_family("body");
+  expectRefused([&] { decoder().outcome(r); }, "grasp_family", "must not be set for planner 'path'");
+  r.set_grasp_family("");
   r.mutable_path()->mutable_target()->mutable_orientation()->set_w(2.0);
   expectRefused([&] { decoder().outcome(r); }, "path.target.orientation", "must be a unit quaternion");
 }
