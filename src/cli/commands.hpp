@@ -90,6 +90,7 @@ int runServe(const ServeSettings& settings);
 struct PlanSettings {
   std::string kind;             ///< grasp, pour, path, regrasp or spreading (the subcommand given).
   ClientOptions options;        ///< Where the query goes, the situation and the planner.
+  std::string grasp_family;     ///< grasp: --family NAME, the one grasp family to plan (empty: every one).
 };
 /// Adds `decant plan` and its planners to `app`, their options bound to `settings`; returns `plan`.
 CLI::App* addPlanCommand(CLI::App& app, PlanSettings& settings);

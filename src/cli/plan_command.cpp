@@ -577,6 +577,10 @@ CLI::App* addPlanCommand(CLI::App& app, PlanSettings& settings) {
   };
   for (const Kind& kind : kinds) {
     CLI::App* command = plan->add_subcommand(kind.name, std::string("plan ") + kind.description);
+    if (std::string(kind.name) == "grasp")
+      command->add_option("--family", settings.grasp_family,
+                          "plan only this grasp family: body, handle or rim (default: every family the source offers)")
+          ->type_name("NAME");
     addClientOptions(*command, settings.options, kind.options);
     command->footer("Exit status: 0 a plan, 1 planning failed or the call failed, 2 usage, 3 a bad model file.");
     command->parse_complete_callback([&settings, name = std::string(kind.name)] { settings.kind = name; });
@@ -600,10 +604,11 @@ int runPlan(const PlanSettings& settings) {
     v1::PlanGraspRequest request;
     *request.mutable_situation() = buildSituation(*client, options, false);
     *request.mutable_options() = buildPlanOptions(options);
+    request.set_family(settings.grasp_family);
     v1::PlanGraspResponse r;
     check("PlanGrasp", client->planGrasp(request, &r));
     return finish(options, kind, where, r, [&](std::ostream& out) {
-      out << "  score: " << fixed(r.score()) << '\n';
+      out << "  family: " << r.family() << "\n  score: " << fixed(r.score()) << '\n';
       printParameters(out, kind, r.parameters());
       out << "  grasp pose: " << pose(r.grasp_pose()) << "\n  pre-grasp pose: " << pose(r.pregrasp_pose())
           << "\n  grasp joints: " << list(r.grasp_joints()) << "\n  pre-grasp joints: " << list(r.pregrasp_joints())

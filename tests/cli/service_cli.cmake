@@ -66,6 +66,9 @@ decant_cli_expect(cli.plan_unknown_param 1
   "INVALID_ARGUMENT: argument 'options\\.parameters\\[\"frobnicate\"\\]': unknown parameter; known: .*max_tilt"
   plan grasp --scene iiwa14_default --param frobnicate=1)
 decant_cli_expect(cli.plan_unknown_planner 2 "unknown planner 'teleport'" plan teleport --scene iiwa14_default)
+decant_cli_expect(cli.plan_grasp_rim 0 "family: rim" plan grasp --scene iiwa14_default --family rim)
+decant_cli_expect(cli.plan_grasp_family_refused 1 "INVALID_ARGUMENT: argument 'family': the source 'cup_wide' has no handle"
+  plan grasp --scene iiwa14_default --family handle)
 decant_cli_expect(cli.report_needs_store 2 "argument '--store': is required without --server"
   report grasp --scene iiwa14_default --parameters 0.1,0.2,0.5 --success)
 decant_cli_expect(cli.report_success_and_stage 2 "argument '--stage': contradicts --success"
