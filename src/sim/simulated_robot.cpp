@@ -393,7 +393,6 @@ struct SimulatedRobot::Impl {
     const Vec3 tangent = Vec3::UnitZ().cross(site->outward);
     const Vec3 middle = site->point - below * Vec3::UnitZ();
     return GraspCylinder{middle - 0.01 * tangent, middle + 0.01 * tangent, site->wall};
-    return std::nullopt;
   }
 
   /// True when closing from `from` to `to` holds `cylinder`, a part of the source.
