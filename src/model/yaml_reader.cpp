@@ -298,6 +298,11 @@ std::vector<double> YamlField::numbers(std::size_t n) const {
 
 Vec3 YamlField::vec3() const {
   const auto v = numbers(3);
+  // A direction is normalised where it is read: a huge component would overflow its norm.
+  for (const double c : v)
+    if (std::abs(c) > kMaxDirectionComponent)
+      fail("each component must be at most " + std::to_string(static_cast<int>(kMaxDirectionComponent)) +
+           " in magnitude (a direction, normalised when read)");
   return Vec3(v[0], v[1], v[2]);
 }
 

@@ -18,6 +18,10 @@
 
 namespace decant::detail {
 
+/// Largest magnitude of a direction's component in a model file (ours): any direction is written
+/// with components of order one, and one of 1e308 would overflow the norm it is divided by.
+constexpr double kMaxDirectionComponent = 1000.0;
+
 /// Which of ModelLimits' length bounds a document's lengths and coordinates are held to.
 enum class LengthBound {
   Model,  ///< ModelLimits::max_length: a container, a material, a robot description.
@@ -96,7 +100,8 @@ public:
   std::vector<double> numbers(std::size_t n) const;
   /// A sequence of finite numbers of any length (up to limits().max_points).
   std::vector<double> numberList() const;
-  /// A 3-vector [x, y, z] of finite numbers (a direction, angles; positions are position()).
+  /// A direction [x, y, z]: finite numbers of magnitude at most kMaxDirectionComponent (positions
+  /// are position()).
   Vec3 vec3() const;
   /// A position [x, y, z] of coordinates [m].
   Vec3 position() const;

@@ -108,7 +108,9 @@ TEST(ContainerModel, RevolvedProfilesDeriveTheBodyTheMouthAndTheInnerVolume) {
   // The stem is thin: at 50 mm height nothing is wider than it.
   for (const CollisionShape& s : glass.collision) {
     const double z = s.origin.translation().z();
-    if (s.shape.type == Shape::Type::Cylinder && std::abs(z - 0.05) < 0.5 * s.shape.length()) EXPECT_NEAR(s.shape.radius(), 0.004, 1e-12);
+    if (s.shape.type == Shape::Type::Cylinder && std::abs(z - 0.05) < 0.5 * s.shape.length()) {
+      EXPECT_NEAR(s.shape.radius(), 0.004, 1e-12);
+    }
   }
   EXPECT_NO_THROW(InnerVolume{glass});
   // A spout given as the mouth replaces the rim circle.
@@ -202,6 +204,9 @@ TEST(ContainerModel, AHandleIsASecondGraspablePart) {
                    "handle.p2", "coincide");
   expectModelError([&] { parseContainer(kCup + "handle: {p1: [0.045, 0, 0.03], p2: [0.045, 0, 0.08], width: 0.01}\n", "cup.yaml"); },
                    "handle.approach", "missing");
+  // A direction with a component of 1e308 would overflow the norm it is divided by.
+  expectModelError([&] { parseContainer(kCup + "handle: {p1: [0.045, 0, 0.03], p2: [0.045, 0, 0.08], width: 0.01, approach: [1e308, 0, 0]}\n", "cup.yaml"); },
+                   "handle.approach", "at most 1000 in magnitude");
 }
 
 TEST(ContainerModel, EllipseAndPointsMouths) {

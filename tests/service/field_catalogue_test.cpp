@@ -355,7 +355,7 @@ std::vector<Mutation> inlineModelMutations() {
   std::vector<Mutation> out;
   const std::vector<std::string> texts = inlineContainerTexts();
   for (std::size_t t = 0; t < texts.size(); ++t) {
-    const std::string role = t == 0 ? "source" : "receiver";
+    const std::string role = texts[t].find("role: source") != std::string::npos ? "source" : "receiver";
     for (const auto& [offset, length] : numberTokens(texts[t]))
       for (const std::string value : {"1e308", "1e100", "-1e100", ".nan", ".inf", "-.inf"}) {
         std::string text = texts[t];

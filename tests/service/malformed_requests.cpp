@@ -120,6 +120,29 @@ inner:
   mouth_opening: 0.066
 )";
 
+/// An inline source given by revolved profiles, with a raised inner bottom and a handle (issue 18).
+const char* const kRevolvedSourceYaml = R"(name: inline_mug
+role: source
+empty_mass: 0.3
+graspable: {p1: [0, 0, 0.02], p2: [0, 0, 0.08], width: 0.076}
+revolved:
+  outer: [[0.038, 0], [0.038, 0.095]]
+  inner: [[0.034, 0.006], [0.034, 0.095]]
+  segments: 24
+handle: {p1: [-0.05, 0, 0.03], p2: [-0.05, 0, 0.08], width: 0.012, approach: [1, 0, 0], window_deg: 45}
+collision:
+  - {name: handle_bar, box: {size: [0.012, 0.012, 0.05]}, position: [-0.05, 0, 0.055]}
+)";
+
+/// An inline carton with a chamfered footprint and an off-axis spout (issue 18).
+const char* const kCartonSourceYaml = R"(name: inline_carton
+role: source
+empty_mass: 0.03
+graspable: {p1: [0, 0, 0.03], p2: [0, 0, 0.15], width: 0.07}
+carton: {size: [0.07, 0.07, 0.195], wall: 0.001, chamfer: 0.006}
+mouth: {circle: {center: [0.02, 0, 0.195], radius: 0.01, segments: 12}}
+)";
+
 /// An inline receiver container.
 const char* const kReceiverYaml = R"(name: inline_bowl
 role: receiver
@@ -1493,7 +1516,9 @@ bool expectedFieldMatches(const std::string& argument, const std::string& field)
   return argument.size() == field.size() || argument[field.size()] == '.' || argument[field.size()] == '[';
 }
 
-std::vector<std::string> inlineContainerTexts() { return {kSourceYaml, kReceiverYaml}; }
+std::vector<std::string> inlineContainerTexts() {
+  return {kSourceYaml, kReceiverYaml, kRevolvedSourceYaml, kCartonSourceYaml};
+}
 
 void decodeMalformed(const RequestDecoder& decoder, const MalformedRequest& request) {
   decodeRequest(decoder, request.method, *request.request);

@@ -52,8 +52,9 @@ MalformedRequest validRequest(const std::string& method, std::uint64_t seed);
 /// "situation.source_pose".
 bool expectedFieldMatches(const std::string& argument, const std::string& field);
 
-/// The valid inline container texts the bases use (a source and a receiver, in the format of
-/// models/containers/*.yaml), for seed corpora.
+/// The valid inline container texts (a source and a receiver the bases use, then a revolved mug
+/// with a handle and a carton, in the format of models/containers/*.yaml), for the field
+/// catalogue and seed corpora; each says its role.
 std::vector<std::string> inlineContainerTexts();
 
 /// Decodes `request` (the v1 request of `method`) with the decoder method of `method`; throws what
