@@ -115,6 +115,10 @@ const char* toString(GraspFamily family) {
   return "unknown";
 }
 
+/// graspFamilyRefusal for the rim, given the source's rim.
+static std::string rimRefusal(const KinematicModel& model, const ContainerModel& source, const ContainerRim& rim,
+                       const GraspParameters& k);
+
 std::string graspFamilyRefusal(const KinematicModel& model, const ContainerModel& source, GraspFamily family,
                                const GraspParameters& k) {
   if (!model.robot().gripper) return "robot '" + model.robot().name + "' has no gripper";
@@ -128,7 +132,12 @@ std::string graspFamilyRefusal(const KinematicModel& model, const ContainerModel
              " exceeds the widest grasp, max_width " + metres(k.max_width);
     return "";
   }
-  const ContainerRim rim = containerRim(source);
+  return rimRefusal(model, source, containerRim(source), k);
+}
+
+static std::string rimRefusal(const KinematicModel& model, const ContainerModel& source, const ContainerRim& rim,
+                       const GraspParameters& k) {
+  const GripperModel& gripper = *model.robot().gripper;
   if (rim.sites.empty()) return "its rim: " + rim.why_none;
   double thinnest = rim.sites.front().wall, thickest = thinnest;
   for (const RimSite& site : rim.sites) thinnest = std::min(thinnest, site.wall), thickest = std::max(thickest, site.wall);
@@ -206,9 +215,9 @@ GraspProblem::GraspProblem(PlannerContext& context, const GraspRequest& request)
   else wrist_direction_.setZero();
 
   if (family_ == GraspFamily::Rim) {
-    const std::string refusal = graspFamilyRefusal(model, s.source, family_, parameters);
-    require(refusal.empty(), "request.family", "the rim of '" + s.source.name + "' cannot be gripped: " + refusal);
     rim_ = containerRim(s.source);
+    const std::string refusal = rimRefusal(model, s.source, rim_, parameters);
+    require(refusal.empty(), "request.family", "the rim of '" + s.source.name + "' cannot be gripped: " + refusal);
     source_pose_ = s.source_pose;
     rim_reference_angle_ = rimReferenceAngle(s, source_pose_);
     width_ = 0.0;
@@ -430,49 +439,51 @@ GraspPlan GraspPlanner::doSolve(const GraspRequest& request, const Termination& 
     plan.report.message = "the current state collides in the planning world";
     return plan;
   }
-  // The families to plan: the request's, else every part the source offers. A part wider than any
-  // grasp can hold is an outcome, not misuse: with no family left the pour is refused with why.
-  std::vector<GraspFamily> families;
-  std::string refused;
-  const auto consider = [&](GraspFamily family) {
-    const std::string why = graspFamilyRefusal(context.model(), s.source, family, k);
-    if (why.empty()) families.push_back(family);
-    else refused += std::string(refused.empty() ? "" : "; ") + toString(family) + ": " + why;
-  };
+  // The families to plan: the request's, else every part the source offers, the rim last. A part
+  // no grasp can hold is an outcome, not misuse: with no family left the grasp is refused with why.
+  std::vector<GraspFamily> order;
   if (request.family) {
     if (*request.family != GraspFamily::Rim) familyCylinder(s.source, *request.family, "request.family");
-    consider(*request.family);
+    order = {*request.family};
   } else {
-    for (GraspFamily family : {GraspFamily::Body, GraspFamily::Handle, GraspFamily::Rim})
-      if (family != GraspFamily::Handle || s.source.handle) consider(family);
-  }
-  if (families.empty()) {
-    plan.status = PlanStatus::Infeasible;
-    plan.report.message = "no grasp can hold '" + s.source.name + "': " + refused;
-    return plan;
+    order = {GraspFamily::Body};
+    if (s.source.handle) order.push_back(GraspFamily::Handle);
+    order.push_back(GraspFamily::Rim);
   }
   {
     bool found = false;
-    std::string failures;
-    for (GraspFamily family : families) {
+    int planned = 0;
+    std::string refused, failures;
+    for (GraspFamily family : order) {
       // The rim is the last resort: a thin wall held from above by friction carries less than a
-      // body or a handle, so it is planned only when neither gave a valid plan.
+      // body or a handle, so it is considered (its rim derived) only when neither gave a valid plan.
       if (family == GraspFamily::Rim && found) break;
+      const std::string why = graspFamilyRefusal(context.model(), s.source, family, k);
+      if (!why.empty()) {
+        refused += std::string(refused.empty() ? "" : "; ") + toString(family) + ": " + why;
+        continue;
+      }
       GraspRequest one = request;
       one.family = family;
       const GraspProblem problem(context, one);  // sets the situation, so before the scale
       const ContainerScaleGuard scale(context, k.margin_factor);
       GraspPlan candidate;
+      ++planned;
       if (!optimizeInto(problem, request.store, request.stack, termination, candidate)) {
         failures += std::string(failures.empty() ? "" : "; ") + toString(family) + ": " + candidate.report.message;
-        if (!found && family == families.front()) plan = candidate;
+        if (!found && planned == 1) plan = candidate;
         continue;
       }
       if (!found || candidate.score > plan.score + 1e-12) plan = candidate;
       found = true;
     }
+    if (planned == 0) {
+      plan.status = PlanStatus::Infeasible;
+      plan.report.message = "no grasp can hold '" + s.source.name + "': " + refused;
+      return plan;
+    }
     if (!found) {
-      if (families.size() > 1) plan.report.message = failures;
+      if (planned > 1) plan.report.message = failures;
       return plan;
     }
   }

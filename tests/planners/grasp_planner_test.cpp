@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <thread>
 
 namespace decant {
@@ -116,6 +117,19 @@ ContainerModel wideJug(const ContainerModel& base) {
   return jug;
 }
 
+/// The simulator with the robot at `plan`'s pre-grasp in `world` (holding `fill` kg of rice), after
+/// it ran the approach and closed to the plan's closing opening; `moved` says whether both worked.
+std::unique_ptr<SimulatedRobot> closedInSimulator(const SceneSetup& setup, Situation world, const GraspPlan& plan,
+                                                  double fill, bool& moved) {
+  world.joints = plan.pregrasp_joints;
+  world.gripper_opening = plan.approach_opening;
+  auto robot = std::make_unique<SimulatedRobot>(setup.model, world, setup.library.material("rice"), fill,
+                                                SimulatedRobotOptions{});
+  moved = robot->executeTrajectory(plan.approach).ok;
+  moved = robot->moveGripper(plan.close_opening).ok && moved;
+  return robot;
+}
+
 TEST(GraspPlanner, AContainerTooWideForTheFingersIsHeldByItsHandle) {
   SceneSetup setup("iiwa14_default");
   setup.situation.source = wideJug(setup.situation.source);
@@ -141,14 +155,11 @@ TEST(GraspPlanner, AContainerTooWideForTheFingersIsHeldByItsHandle) {
   const Vec3 point = plan.grasp_pose.translation();
   EXPECT_LT((point - bar).head<2>().norm(), 1e-6);  // on the bar's axis
   // The simulator holds the jug by the bar: the fingers stop at the bar's width.
-  Situation at_grasp = setup.situation;
-  at_grasp.joints = plan.pregrasp_joints;
-  at_grasp.gripper_opening = plan.approach_opening;
-  SimulatedRobot robot(setup.model, at_grasp, setup.library.material("rice"), 0.2, SimulatedRobotOptions{});
-  ASSERT_TRUE(robot.executeTrajectory(plan.approach).ok);
-  ASSERT_TRUE(robot.moveGripper(plan.close_opening).ok);
-  EXPECT_TRUE(robot.holding());
-  EXPECT_NEAR(robot.gripperOpening(), 0.015, 1e-9);
+  bool moved = false;
+  const auto robot = closedInSimulator(setup, setup.situation, plan, 0.2, moved);
+  ASSERT_TRUE(moved);
+  EXPECT_TRUE(robot->holding());
+  EXPECT_NEAR(robot->gripperOpening(), 0.015, 1e-9);
   // The body alone cannot be held: the request for that family says why.
   request.family = GraspFamily::Body;
   const GraspPlan body = planInContext<GraspPlanner>(*context, request);
@@ -200,14 +211,11 @@ TEST_P(RimGrasp, AShortWideCupIsHeldAcrossItsWallFromAboveAndTheSimulatorHoldsIt
   EXPECT_GT(pre.z(), 0.056 + 0.02);
   EXPECT_NEAR(plan.close_opening, setup.model->clampOpening(0.9 * 0.003), 4e-4);
   // The simulator holds the cup by its wall.
-  Situation at_grasp = setup.situation;
-  at_grasp.joints = plan.pregrasp_joints;
-  at_grasp.gripper_opening = plan.approach_opening;
-  SimulatedRobot robot(setup.model, at_grasp, setup.library.material("rice"), 0.05, SimulatedRobotOptions{});
-  ASSERT_TRUE(robot.executeTrajectory(plan.approach).ok);
-  ASSERT_TRUE(robot.moveGripper(plan.close_opening).ok);
-  EXPECT_TRUE(robot.holding());
-  EXPECT_NEAR(robot.gripperOpening(), 0.003, 6e-4);
+  bool moved = false;
+  const auto robot = closedInSimulator(setup, setup.situation, plan, 0.05, moved);
+  ASSERT_TRUE(moved);
+  EXPECT_TRUE(robot->holding());
+  EXPECT_NEAR(robot->gripperOpening(), 0.003, 6e-4);
   // The same plan's rim problem is filed under its own planner.
   GraspRequest rim_request = inContext<GraspRequest>(*context);
   rim_request.situation.source = setup.situation.source;
@@ -230,12 +238,8 @@ TEST(RimGrasp, TheFingersBesideTheWallButNotOnItHoldNothing) {
   Situation moved = setup.situation;
   const Vec3 out = (plan.grasp_pose.translation() - moved.source_pose.translation()).normalized();
   moved.source_pose.translation() += 0.02 * Vec3(out.x(), out.y(), 0.0).normalized();
-  moved.joints = plan.pregrasp_joints;
-  moved.gripper_opening = plan.approach_opening;
-  SimulatedRobot robot(setup.model, moved, setup.library.material("rice"), 0.05, SimulatedRobotOptions{});
-  robot.executeTrajectory(plan.approach);
-  robot.moveGripper(plan.close_opening);
-  EXPECT_FALSE(robot.holding());
+  bool ignored = false;
+  EXPECT_FALSE(closedInSimulator(setup, moved, plan, 0.05, ignored)->holding());
 }
 
 TEST(GraspPlanner, GeometryFollowsTheParameters) {

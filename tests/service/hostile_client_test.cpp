@@ -65,6 +65,18 @@ protected:
         << "expected '" << field << "': " << status.error_message();
   }
 
+  /// A successful path outcome in `scene`'s situation, to the target (0.5, 0, 0.4).
+  static v1::ReportOutcomeRequest pathOutcome(const std::string& scene) {
+    v1::ReportOutcomeRequest outcome;
+    outcome.set_planner("path");
+    outcome.mutable_situation()->set_scene(scene);
+    for (const double p : {0.0, 0.0, 0.0, 0.0, 0.0}) outcome.add_parameters(p);
+    outcome.set_success(true);
+    outcome.mutable_path()->mutable_target()->mutable_position()->set_x(0.5);
+    outcome.mutable_path()->mutable_target()->mutable_position()->set_z(0.4);
+    return outcome;
+  }
+
   static v1::PlanGraspRequest sceneGrasp() {
     v1::PlanGraspRequest r;
     r.mutable_situation()->set_scene("iiwa14_default");
@@ -172,15 +184,8 @@ TEST_F(HostileClient, FieldsACallIgnoresAreValidatedOrRefused) {
 TEST_F(HostileClient, OutcomesMixingRobotsAreRefused) {
   for (const auto& [outer, inner] : std::vector<std::pair<std::string, std::string>>{
            {"iiwa14_default", "pr2_left_default"}, {"pr2_left_default", "iiwa14_default"}}) {
-    v1::ReportOutcomeRequest outcome;
-    outcome.set_planner("path");
-    outcome.mutable_situation()->set_scene(outer);
-    for (const double p : {0.0, 0.0, 0.0, 0.0, 0.0}) outcome.add_parameters(p);
-    outcome.set_success(true);
-    v1::PlanPathRequest* path = outcome.mutable_path();
-    path->mutable_situation()->set_scene(inner);
-    path->mutable_target()->mutable_position()->set_x(0.5);
-    path->mutable_target()->mutable_position()->set_z(0.4);
+    v1::ReportOutcomeRequest outcome = pathOutcome(outer);
+    outcome.mutable_path()->mutable_situation()->set_scene(inner);
     const grpc::Status status = send("ReportOutcome", outcome);
     SCOPED_TRACE(outer + " / " + inner);
     expectRefused(status, "path.situation");
@@ -192,16 +197,8 @@ TEST_F(HostileClient, OutcomesMixingRobotsAreRefused) {
 // after one of the seven-joint iiwa14 (13) was an internal error; both are stored now.
 TEST_F(HostileClient, PathOutcomesOfArmsWithOtherJointCountsAreBothStored) {
   for (const std::string scene : {"iiwa14_default", "ur5e_default", "iiwa14_default"}) {
-    v1::ReportOutcomeRequest outcome;
-    outcome.set_planner("path");
-    outcome.mutable_situation()->set_scene(scene);
-    for (const double p : {0.0, 0.0, 0.0, 0.0, 0.0}) outcome.add_parameters(p);
-    outcome.set_success(true);
-    v1::PlanPathRequest* path = outcome.mutable_path();
-    path->mutable_target()->mutable_position()->set_x(0.5);
-    path->mutable_target()->mutable_position()->set_z(0.4);
     SCOPED_TRACE(scene);
-    const grpc::Status status = send("ReportOutcome", outcome);
+    const grpc::Status status = send("ReportOutcome", pathOutcome(scene));
     EXPECT_TRUE(status.ok()) << status.error_message();
   }
   EXPECT_EQ(store_->count("path"), 3u);
