@@ -1,5 +1,5 @@
 # Simulators (issues 5 and 6): the tactile hands, their sensors and objects, the scripted outflow,
-# the flow model and the simulated robot.
+# the flow model and the simulated robot; the physics world on Bullet dynamics (issue 20).
 decant_layer(sim
   SOURCES
     optical_force_sensor.cpp
@@ -11,4 +11,9 @@ decant_layer(sim
     flow_model.cpp
     simulated_robot.cpp
     world_perturbation.cpp
-  PUBLIC_DEPS decant::skills decant::tactile decant::collision decant::kinematics decant::model decant::core Eigen3::Eigen)
+    physics_world.cpp
+  PUBLIC_DEPS decant::skills decant::tactile decant::collision decant::kinematics decant::model decant::core Eigen3::Eigen
+  PRIVATE_DEPS BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
+# Bullet in double precision stays private (as in the validation layer).
+target_include_directories(decant_sim SYSTEM PRIVATE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})
+target_compile_definitions(decant_sim PRIVATE ${BULLET_DEFINITIONS})

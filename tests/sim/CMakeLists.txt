@@ -12,3 +12,8 @@ decant_test(sim_test
 decant_test(sim_robot_test
   SOURCES simulated_robot_test.cpp world_perturbation_test.cpp
   LIBS decant::sim decant::planners)
+
+# The physics world on Bullet dynamics (issue 20).
+decant_test(sim_physics_test
+  SOURCES physics_world_test.cpp
+  LIBS decant::sim)

@@ -1,0 +1,122 @@
+#pragma once
+// A rigid-body physics world on Bullet dynamics (issue 20): a btMultiBodyDynamicsWorld stepped at
+// a fixed time step on one thread, holding static bodies (the table, obstacles), dynamic rigid
+// bodies (containers, particles) and the robot's multibody links (PhysicsArm). Bodies are named,
+// as in the collision worlds, so a contact names both sides. Bullet stays private to the sim
+// layer: this header speaks decant's types only.
+//
+// Determinism: the same bodies added in the same order and stepped the same number of times give
+// the same states (Bullet's solver is deterministic on one thread; nothing here draws randomness).
+//
+// Approximations (ours):
+// - Every convex shape gets the collision margin `contact_margin` (Bullet rounds boxes' and
+//   cylinders' edges by it, inside their extents; spheres and capsules are exact).
+// - A rigid body's mass is spread over its shapes in proportion to their volumes (overlaps count
+//   twice); its centre of mass and inertia follow from that (btCompoundShape's principal axes).
+
+#include "decant/core/pose.hpp"
+#include "decant/model/shape.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace decant {
+
+/// Named settings of a physics world (ours).
+struct PhysicsWorldOptions {
+  double time_step = 1.0 / 500.0;  ///< Fixed simulation step [s]; 2 ms keeps 3 mm particles stable in contact.
+  int solver_iterations = 40;      ///< Sequential-impulse iterations per step.
+  double gravity = 9.80665;        ///< Magnitude of gravity along -z [m/s^2] (kGravity).
+  double contact_margin = 0.0005;  ///< Collision margin of boxes and cylinders [m] (header comment).
+};
+
+/// Surface properties of a body (Bullet's combined per pair as the product of both sides').
+struct SurfaceProperties {
+  double friction = 0.6;          ///< Coulomb friction coefficient.
+  double rolling_friction = 0.0;  ///< Rolling friction (resists rolling; Bullet's units: a length ratio).
+  double spinning_friction = 0.0; ///< Torsional friction about the contact normal.
+  double restitution = 0.0;       ///< Coefficient of restitution.
+};
+
+/// What a body is.
+enum class PhysicsBodyKind { Static, Rigid, Link };
+
+/// One contact between two bodies after a step.
+struct PhysicsContact {
+  int body_a = -1, body_b = -1; ///< Body ids (PhysicsWorld::bodyName).
+  Vec3 point = Vec3::Zero();    ///< On body b [m], world frame.
+  Vec3 normal = Vec3::Zero();   ///< From b towards a, unit.
+  double depth = 0.0;           ///< Penetration [m] (> 0 when overlapping).
+  double normal_force = 0.0;    ///< Normal force of the last step [N] (impulse / time step).
+};
+
+/// A physics world.
+class PhysicsWorld {
+public:
+  /// Throws InvalidArgument("options.FIELD") for a time step outside (0, 0.05] s, fewer than one
+  /// solver iteration, a negative or non-finite gravity or a margin outside [0, 0.01] m.
+  explicit PhysicsWorld(const PhysicsWorldOptions& options = {});
+  ~PhysicsWorld();
+  PhysicsWorld(const PhysicsWorld&) = delete;
+  PhysicsWorld& operator=(const PhysicsWorld&) = delete;
+
+  /// Adds an immovable body of `shapes` (in its frame) at `pose`; returns its id. Throws
+  /// InvalidArgument("name") for an empty or taken name, ("shapes") when there are none or one is
+  /// degenerate, ("pose") for a non-finite pose.
+  int addStaticBody(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose,
+                    const SurfaceProperties& surface = {});
+  /// Adds a dynamic body of `shapes` and `mass` [kg] (header comment) whose frame starts at `pose`
+  /// at rest; returns its id. Throws as addStaticBody, and InvalidArgument("mass") unless finite and > 0.
+  int addRigidBody(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose,
+                   double mass, const SurfaceProperties& surface = {});
+
+  /// Number of bodies (ids run from 0).
+  int bodyCount() const;
+  /// Id of the body with this name or -1.
+  int findBody(const std::string& name) const;
+  /// The body's name; throws InvalidArgument("body") for an unknown id (as every accessor below).
+  const std::string& bodyName(int body) const;
+  /// What the body is.
+  PhysicsBodyKind bodyKind(int body) const;
+  /// World pose of the body's frame (the frame its shapes were given in).
+  Pose bodyPose(int body) const;
+  /// Linear velocity of the body frame's origin [m/s]; zero for static bodies.
+  Vec3 linearVelocity(int body) const;
+  /// Angular velocity [rad/s]; zero for static bodies.
+  Vec3 angularVelocity(int body) const;
+  /// Mass [kg]; 0 for static bodies.
+  double mass(int body) const;
+  /// Places a rigid body's frame at `pose`, at rest. Throws InvalidArgument("body") unless rigid.
+  void setBodyPose(int body, const Pose& pose);
+  /// Removes a rigid body from the simulation; its id stays (pose frozen, no contacts).
+  void removeRigidBody(int body);
+  /// True while the body takes part in the simulation.
+  bool active(int body) const;
+
+  /// Advances the world by one time step.
+  void step();
+  /// Advances by ceil(seconds / time_step) steps (none for seconds <= 0).
+  void run(double seconds);
+  /// Simulated time [s] (steps * time_step).
+  double time() const;
+  /// Steps taken.
+  long steps() const;
+  /// The contacts of the last step with depth > -tolerance (touching within tolerance) [m].
+  std::vector<PhysicsContact> contacts(double tolerance = 1e-4) const;
+  /// Sum of the last step's normal contact forces between bodies a and b [N].
+  double contactForce(int body_a, int body_b) const;
+  /// The options.
+  const PhysicsWorldOptions& options() const;
+
+  struct Impl;  ///< Bullet's objects; defined in src/sim/physics_bullet.hpp for the sim layer.
+  /// The Bullet side, for the sim layer's own parts (PhysicsArm).
+  Impl& impl();
+  /// See impl().
+  const Impl& impl() const;
+
+private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace decant
