@@ -122,7 +122,6 @@ static std::string rimRefusal(const KinematicModel& model, const ContainerModel&
 std::string graspFamilyRefusal(const KinematicModel& model, const ContainerModel& source, GraspFamily family,
                                const GraspParameters& k) {
   if (!model.robot().gripper) return "robot '" + model.robot().name + "' has no gripper";
-  const GripperModel& gripper = *model.robot().gripper;
   if (family != GraspFamily::Rim) {
     const bool handle = family == GraspFamily::Handle;
     if (handle ? !source.handle : !source.graspable) return handle ? "it has no handle" : "it has no graspable body";

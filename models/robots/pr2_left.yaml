@@ -13,5 +13,8 @@ gripper:
   finger_links: [l_gripper_l_finger_link, l_gripper_r_finger_link]
   approach_axis: [1, 0, 0]
   opening_axis: [0, 1, 0]
+# The PR2's arms are passively counterbalanced by springs: its motors (30 N m at the shoulder lift)
+# do not carry the arm's own weight, and the physics simulator applies it outside their limits.
+counterbalanced: true
 allowed_pairs:
   - [l_gripper_l_finger_link, l_gripper_r_finger_link]

@@ -7,6 +7,8 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -142,6 +144,31 @@ CollisionShape toShape(const urdf::Collision& collision, const std::string& link
   return out;
 }
 
+/// A link's <inertial>; a massless one (a frame-only link) gives none. Refuses a negative or
+/// non-finite mass and an inertia that is not finite, symmetric and positive semi-definite.
+std::optional<LinkInertial> toInertial(const urdf::Inertial& inertial, const std::string& link,
+                                       const UrdfContext& context) {
+  if (!std::isfinite(inertial.mass) || inertial.mass < 0.0)
+    context.fail("link", link, "inertial.mass", "must be finite and >= 0, got " + std::to_string(inertial.mass));
+  if (inertial.mass == 0.0) return std::nullopt;
+  if (!finitePose(inertial.origin)) context.fail("link", link, "inertial.origin", "NaN or infinite value");
+  LinkInertial out;
+  out.mass = inertial.mass;
+  out.origin = toPose(inertial.origin);
+  out.inertia << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy, inertial.iyz, inertial.ixz,
+      inertial.iyz, inertial.izz;
+  if (!out.inertia.allFinite()) context.fail("link", link, "inertial.inertia", "NaN or infinite value");
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(out.inertia);
+  const Vec3 principal = eigen.eigenvalues();
+  const double tolerance = 1e-9 * std::max(1.0, principal.cwiseAbs().maxCoeff());
+  if (principal.minCoeff() < -tolerance)
+    context.fail("link", link, "inertial.inertia", "is not positive semi-definite (a principal moment is negative)");
+  if (principal(2) > principal(0) + principal(1) + tolerance)
+    context.fail("link", link, "inertial.inertia",
+                 "violates the triangle inequality of principal moments (no rigid body has it)");
+  return out;
+}
+
 JointType toJointType(const urdf::Joint& joint, const UrdfContext& context) {
   switch (joint.type) {
     case urdf::Joint::REVOLUTE: return JointType::Revolute;
@@ -197,6 +224,7 @@ RobotModel parseUrdf(const std::string& urdf_text, const std::string& source, co
     for (const auto& shape : out.collision)
       if (!shape_names.insert(shape.name).second)
         context.fail("link", link->name, "collision", "duplicate collision name '" + shape.name + "'");
+    if (link->inertial) out.inertial = toInertial(*link->inertial, link->name, context);
     const int link_index = static_cast<int>(robot.links.size());
     robot.links.push_back(std::move(out));
     if (parent_joint >= 0) robot.joints[static_cast<std::size_t>(parent_joint)].child_link = link_index;
@@ -230,6 +258,9 @@ RobotModel parseUrdf(const std::string& urdf_text, const std::string& source, co
         if (!std::isfinite(joint.limits->velocity) || joint.limits->velocity < 0.0)
           context.fail("joint", joint.name, "limit.velocity", "must be finite and >= 0");
         j.max_velocity = joint.limits->velocity;
+        if (!std::isfinite(joint.limits->effort) || joint.limits->effort < 0.0)
+          context.fail("joint", joint.name, "limit.effort", "must be finite and >= 0");
+        j.max_effort = joint.limits->effort;
       }
       if (joint.mimic) {
         MimicJoint mimic;
@@ -412,6 +443,8 @@ RobotModel loadRobot(const std::string& description_path, const ModelLimits& lim
       robot.allowed_pairs.emplace_back(items[0].string(), items[1].string());
     }
   }
+  if (auto counterbalanced = root.optional("counterbalanced"))
+    robot.counterbalanced = counterbalanced->oneOf({"true", "false"}) == "true";
   if (auto srdf_field = root.optional("srdf")) {
     std::filesystem::path srdf_path = srdf_field->string();
     if (srdf_path.is_relative()) srdf_path = std::filesystem::path(description_path).parent_path() / srdf_path;

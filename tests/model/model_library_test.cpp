@@ -39,6 +39,19 @@ TEST(ModelLibrary, ShipsTheRobotsScenesAndMaterialsTheIssueNames) {
     EXPECT_NE(std::find(robots.begin(), robots.end(), name), robots.end()) << name;
     EXPECT_NO_THROW(lib.scene(name + "_default")) << name;
   }
+  // Every shipped arm carries the mass properties and effort limits the physics simulator drives.
+  for (const std::string& name : robots) {
+    const RobotModel robot = lib.robot(name);
+    for (int j : robot.armJoints())
+      EXPECT_GT(robot.joints[static_cast<std::size_t>(j)].max_effort, 0.0) << name << " " << robot.joints[static_cast<std::size_t>(j)].name;
+    for (int j : robot.chainJoints()) {
+      if (!robot.joints[static_cast<std::size_t>(j)].movable()) continue;
+      EXPECT_TRUE(robot.links[static_cast<std::size_t>(robot.joints[static_cast<std::size_t>(j)].child_link)].inertial)
+          << name << " " << robot.joints[static_cast<std::size_t>(j)].name;
+    }
+  }
+  EXPECT_TRUE(lib.robot("pr2_left").counterbalanced);  // springs carry the PR2's arms
+  EXPECT_FALSE(lib.robot("iiwa14").counterbalanced);
   const auto materials = lib.materialNames();
   for (const std::string name : {"peas", "rice", "bbs", "pasta", "paper_clips", "coffee_powder", "water", "sauce"})
     EXPECT_NE(std::find(materials.begin(), materials.end(), name), materials.end()) << name;

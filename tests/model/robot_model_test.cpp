@@ -97,6 +97,44 @@ TEST(RobotModel, RefusesMeshesNegativeSizesAndNaN) {
   expectModelError([&] { parseUrdf(nan, "tiny.urdf", "base", "tool"); }, "joint 'j2'", "nan");
 }
 
+TEST(RobotModel, ReadsMassPropertiesAndEffortLimitsAndRefusesImpossibleInertias) {
+  const std::string link = R"(<link name="upper">)";
+  const auto withInertial = [&](const std::string& inertial) {
+    std::string text = urdf();
+    text.replace(text.find(link), link.size(), link + inertial);
+    return text;
+  };
+  const RobotModel robot = parseUrdf(
+      withInertial(R"(<inertial><origin xyz="0 0 0.15"/><mass value="2.5"/>
+        <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.004"/></inertial>)"),
+      "tiny.urdf", "base", "tool");
+  const LinkModel& upper = robot.links[static_cast<std::size_t>(robot.linkIndex("upper"))];
+  ASSERT_TRUE(upper.inertial.has_value());
+  EXPECT_EQ(upper.inertial->mass, 2.5);
+  EXPECT_NEAR(upper.inertial->origin.translation().z(), 0.15, 1e-12);
+  EXPECT_EQ(upper.inertial->inertia(0, 1), 0.001);
+  EXPECT_EQ(upper.inertial->inertia(1, 0), 0.001);
+  EXPECT_FALSE(robot.links[static_cast<std::size_t>(robot.linkIndex("tool"))].inertial.has_value());
+  EXPECT_EQ(robot.joints[static_cast<std::size_t>(robot.jointIndex("j1"))].max_effort, 1.0);
+  // A massless link is a frame.
+  EXPECT_FALSE(parseUrdf(withInertial(R"(<inertial><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>)"),
+                         "tiny.urdf", "base", "tool")
+                   .links[1]
+                   .inertial.has_value());
+  expectModelError([&] {
+    parseUrdf(withInertial(R"(<inertial><mass value="1"/><inertia ixx="-0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>)"),
+              "tiny.urdf", "base", "tool");
+  }, "link 'upper'.inertial.inertia", "not positive semi-definite");
+  expectModelError([&] {
+    parseUrdf(withInertial(R"(<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.5"/></inertial>)"),
+              "tiny.urdf", "base", "tool");
+  }, "link 'upper'.inertial.inertia", "triangle inequality");
+  expectModelError([&] {
+    parseUrdf(withInertial(R"(<inertial><mass value="-1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>)"),
+              "tiny.urdf", "base", "tool");
+  }, "link 'upper'.inertial.mass", "must be finite and >= 0");
+}
+
 TEST(RobotModel, ReportsUrdfdomErrors) {
   const std::string duplicate = urdf("revolute", R"(<link name="tool"/>)");
   try {

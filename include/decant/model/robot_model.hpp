@@ -35,17 +35,26 @@ struct JointModel {
   double lower = 0.0;              ///< Lower limit [rad or m]; -inf for continuous joints.
   double upper = 0.0;              ///< Upper limit [rad or m]; +inf for continuous joints.
   double max_velocity = 0.0;       ///< Velocity limit [rad/s or m/s], 0 when the URDF gives none.
+  double max_effort = 0.0;         ///< Effort limit [N m or N] (URDF limit effort), 0 when the URDF gives none.
   std::optional<MimicJoint> mimic; ///< Set when this joint follows another.
 
   /// True for revolute, continuous and prismatic joints.
   bool movable() const { return type != JointType::Fixed; }
 };
 
-/// One URDF link with its collision geometry (visual geometry is not kept).
+/// A link's mass properties (URDF <inertial>).
+struct LinkInertial {
+  double mass = 0.0;                                   ///< [kg], > 0.
+  Pose origin = Pose::Identity();                      ///< Centre of mass frame in the link frame.
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();   ///< About the centre of mass, in the origin's axes [kg m^2].
+};
+
+/// One URDF link with its collision geometry and mass properties (visual geometry is not kept).
 struct LinkModel {
   std::string name;
   int parent_joint = -1;                 ///< -1 for the root link.
   std::vector<CollisionShape> collision; ///< In the link frame.
+  std::optional<LinkInertial> inertial;  ///< When the URDF gives one (the physics simulator's defaults apply otherwise).
 };
 
 /// A parallel-jaw gripper driven by one joint: joint value = joint_per_opening * opening.
@@ -73,6 +82,10 @@ public:
   std::string tip_link;             ///< Tool frame: last link of the arm chain.
   std::optional<GripperModel> gripper;                          ///< When the robot has one.
   std::vector<std::pair<std::string, std::string>> allowed_pairs; ///< Extra always-allowed link pairs.
+  /// The arm's own weight is carried by springs, not its motors (the PR2's counterbalance): the
+  /// physics simulator then applies its links' gravity torques outside the effort limits. A payload
+  /// is not counterbalanced. From the description's `counterbalanced: true`.
+  bool counterbalanced = false;
 
   /// Index of the link with this name; throws InvalidArgument("link", ...) if there is none.
   int linkIndex(const std::string& link) const;
