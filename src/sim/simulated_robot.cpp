@@ -8,6 +8,7 @@
 #include "decant/kinematics/inverse_kinematics.hpp"
 #include "decant/kinematics/kinematic_data.hpp"
 #include "decant/kinematics/situation_kinematics.hpp"
+#include "decant/kinematics/trajectory_limits.hpp"
 #include "decant/kinematics/trajectory_sampling.hpp"
 #include "decant/model/container_rim.hpp"
 
@@ -556,6 +557,7 @@ MotionResult SimulatedRobot::executeTrajectory(const JointTrajectory& trajectory
   trajectory.requireValid(r.model->dof(), "trajectory");
   if ((trajectory.positions.front() - r.state.joints).cwiseAbs().maxCoeff() > kStartTolerance)
     return failure("trajectory does not start at the current state", 0.0);
+  if (const auto violation = findVelocityLimitViolation(*r.model, trajectory)) return failure(violation->message(), 0.0);
   r.reference_stale = true;
 
   const double dt = r.options.control_step;

@@ -224,6 +224,21 @@ TEST(SimulatedRobot, TrajectoryFromAnotherStateIsRefusedAndNothingMoves) {
   EXPECT_TRUE(robot->executeTrajectory(line(off, start, 0.2)).ok);
 }
 
+TEST(SimulatedRobot, ATrajectoryFasterThanAJointsVelocityLimitIsRefusedNamingTheJoint) {
+  auto robot = makeRobot(setup().situation);
+  const Eigen::VectorXd start = robot->jointPositions();
+  Eigen::VectorXd fast = start;
+  fast[1] -= 0.3;  // iiwa_joint_2 at 3 rad/s; its limit is 1.4835 rad/s
+  const MotionResult r = robot->executeTrajectory(line(start, fast, 0.1));
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.reason.find("joint 'iiwa_joint_2'"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("velocity limit"), std::string::npos) << r.reason;
+  EXPECT_EQ(robot->time(), 0.0);
+  EXPECT_EQ(robot->jointPositions(), start);
+  const MotionResult slow = robot->executeTrajectory(line(start, fast, 0.25));  // 1.2 rad/s
+  EXPECT_TRUE(slow.ok) << slow.reason;
+}
+
 TEST(SimulatedRobot, ClosingInFreeSpaceHoldsNothing) {
   auto robot = makeRobot(setup().situation);
   const double open = robot->gripperOpening();

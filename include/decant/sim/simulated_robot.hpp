@@ -149,7 +149,8 @@ public:
   MotionResult wait(double seconds) override;
   /// Runs the trajectory at the control step, checking its dense states (5 mm / 1 deg); not ok
   /// with "trajectory does not start at the current state" (first waypoint more than 1e-3 rad off;
-  /// nothing moves), "collision" (stopped at the last free state, the clock advanced to it) or
+  /// nothing moves), with the joint named when a segment is faster than its velocity limit
+  /// (findVelocityLimitViolation; nothing moves), "collision" (stopped at the last free state, the clock advanced to it) or
   /// "source slipped from the grip: ..." (stopped after the control step at which it slipped).
   MotionResult executeTrajectory(const JointTrajectory& trajectory) override;
   /// Moves the fingers at gripper_speed (grasping and releasing as in the header comment); throws
