@@ -21,6 +21,7 @@ const ParameterTable<OmplParameters>& omplParameterTable() {
       namedParameter("shortcut_clearance", closedRange(0, 0.1), &O::shortcut_clearance),
       namedParameter("joint_speed", leftOpenRange(0, 10), &O::joint_speed),
       namedParameter("speed_scale", leftOpenRange(0, 1), &O::speed_scale),
+      namedParameter("joint_acceleration", leftOpenRange(0, 1000), &O::joint_acceleration),
   };
   return table;
 }

@@ -5,6 +5,7 @@
 #include "decant/core/stopwatch.hpp"
 #include "decant/core/units.hpp"
 #include "decant/kinematics/kinematic_data.hpp"
+#include "decant/kinematics/trajectory_limits.hpp"
 #include "decant/kinematics/trajectory_sampling.hpp"
 #include "planner_support.hpp"
 
@@ -50,6 +51,9 @@ constexpr std::uint64_t kSamplerStream = 1;
 constexpr std::uint64_t kShortcutStream = 2;
 /// States checked between two looks at the clock inside one motion check.
 constexpr long kStopCheckInterval = 8;
+/// Longest piece of a timed path on any joint [rad] for the acceleration ramps (ours: a ramp to
+/// 0.7 rad/s at 2 rad/s^2 covers 0.12 rad, so it spans a few pieces).
+constexpr double kRampStep = 0.05;
 /// Joint-space lengths below this are treated as zero [rad].
 constexpr double kSameConfiguration = 1e-12;
 /// Tolerance on the goal's joint limits [rad or m].
@@ -395,6 +399,8 @@ JointTrajectory timeJointPath(const KinematicModel& model, const std::vector<Eig
           "must be finite and > 0");
   require(parameters.speed_scale > 0.0 && parameters.speed_scale <= 1.0, "parameters.speed_scale",
           "must lie in (0, 1]");
+  require(std::isfinite(parameters.joint_acceleration) && parameters.joint_acceleration > 0.0,
+          "parameters.joint_acceleration", "must be finite and > 0");
 
   const Eigen::VectorXd speed = planners_detail::timedJointSpeeds(model, parameters.joint_speed, parameters.speed_scale);
 
@@ -407,7 +413,9 @@ JointTrajectory timeJointPath(const KinematicModel& model, const std::vector<Eig
     trajectory.times.push_back(trajectory.times.back() + dt);
     trajectory.positions.push_back(waypoints[k]);
   }
-  return trajectory;
+  // Then ramps and slowed corners within joint_acceleration (pieces of at most kRampStep, so the
+  // speed can rise and fall inside a long segment).
+  return limitAccelerations(trajectory, Eigen::VectorXd::Constant(model.dof(), parameters.joint_acceleration), kRampStep);
 }
 
 JointPathPlan JointPathPlanner::doSolve(const JointPathRequest& request, const Termination& termination) {

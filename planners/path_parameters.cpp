@@ -16,6 +16,7 @@ const ParameterTable<PathParameters>& pathParameterTable() {
           namedParameter("midpoint_joint_step", leftOpenRange(0, kPi), &P::midpoint_joint_step),
           namedParameter("tool_speed", leftOpenRange(0, 2), &P::tool_speed),
           namedParameter("speed_scale", leftOpenRange(0, 1), &P::speed_scale),
+          namedParameter("joint_acceleration", leftOpenRange(0, 1000), &P::joint_acceleration),
           namedParameter("joint_speed", leftOpenRange(0, 10), &P::joint_speed),
           namedParameter("min_segment_time", leftOpenRange(0, 1), &P::min_segment_time),
           namedParameter("min_distance", leftOpenRange(0, 0.1), &P::min_distance),

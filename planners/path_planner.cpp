@@ -13,11 +13,13 @@
 #include "decant/core/units.hpp"
 #include "decant/core/json.hpp"
 #include "decant/kinematics/situation_kinematics.hpp"
+#include "decant/kinematics/trajectory_limits.hpp"
 #include "decant/learners/cmaes.hpp"
 #include "decant/planners/ompl_planner.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <optional>
 #include <sstream>
@@ -481,7 +483,11 @@ PathPlan PathPlanner::doSolve(const PathRequest& request, const Termination& ter
           plan.tool_poses = problem.toolPoses(candidate.parameters);
           std::vector<Vec3> positions(plan.tool_poses.size());
           for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = plan.tool_poses[i].translation();
-          plan.trajectory = timeSpline(model, joints, positions, request.parameters);
+          // Velocity- and tool-speed-limited timing, then within joint_acceleration; the samples stay
+          // the waypoints (one per tool pose), so the ramps span whole sample intervals.
+          plan.trajectory = limitAccelerations(timeSpline(model, joints, positions, request.parameters),
+                                               Eigen::VectorXd::Constant(model.dof(), request.parameters.joint_acceleration),
+                                               std::numeric_limits<double>::infinity());
           last_joints = joints;
           // Linear joint interpolation between samples can cut corners: check densely (FCL), then
           // re-check in the independent validation world (Bullet, true sizes).

@@ -397,19 +397,41 @@ TEST(TimeJointPath, RespectsTheScaledVelocityLimits) {
   b << 0.8, -0.3, 0.2, -1.0, 0.5, 0.7, -1.2;
   c << -0.5, 0.4, 0.1, -0.2, 0.0, 0.2, 1.5;
   const JointTrajectory trajectory = timeJointPath(*model, {a, b, b, c}, parameters);
-  ASSERT_EQ(trajectory.size(), 3u);  // the repeated waypoint is dropped
   EXPECT_EQ(trajectory.times.front(), 0.0);
   EXPECT_NO_THROW(trajectory.requireValid(model->dof(), "trajectory"));
+  EXPECT_TRUE(trajectory.positions.front().isApprox(a, 1e-12));
+  EXPECT_TRUE(trajectory.positions.back().isApprox(c, 1e-12));
+  bool corner = false;  // the polyline's corner b is a waypoint; the repeated b is dropped
+  for (const Eigen::VectorXd& q : trajectory.positions) corner = corner || q.isApprox(b, 1e-12);
+  EXPECT_TRUE(corner);
+  double fastest = 0.0;
   for (std::size_t k = 0; k + 1 < trajectory.size(); ++k) {
     const double dt = trajectory.times[k + 1] - trajectory.times[k];
     const Eigen::ArrayXd ratio =
         (trajectory.positions[k + 1] - trajectory.positions[k]).cwiseAbs().array() / (speed.array() * dt);
     EXPECT_LE(ratio.maxCoeff(), 1.0 + 1e-12) << "segment " << k;
-    EXPECT_NEAR(ratio.maxCoeff(), 1.0, 1e-12) << "segment " << k;  // the slowest joint runs at its limit
+    fastest = std::max(fastest, ratio.maxCoeff());
   }
-  // Halving the speed scale doubles the duration.
+  EXPECT_NEAR(fastest, 1.0, 1e-9);  // between the ramps the slowest joint runs at its limit
+  // Every joint's velocity change across a waypoint (from rest, to rest) stays within the acceleration.
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const double before = i > 0 ? trajectory.times[i] - trajectory.times[i - 1] : 0.0;
+    const double after = i + 1 < trajectory.size() ? trajectory.times[i + 1] - trajectory.times[i] : 0.0;
+    const Eigen::VectorXd v0 = i > 0 ? Eigen::VectorXd((trajectory.positions[i] - trajectory.positions[i - 1]) / before)
+                                     : Eigen::VectorXd::Zero(model->dof());
+    const Eigen::VectorXd v1 = i + 1 < trajectory.size()
+                                   ? Eigen::VectorXd((trajectory.positions[i + 1] - trajectory.positions[i]) / after)
+                                   : Eigen::VectorXd::Zero(model->dof());
+    EXPECT_LE((v1 - v0).cwiseAbs().maxCoeff() / (0.5 * (before + after)), parameters.joint_acceleration * (1 + 1e-6))
+        << "waypoint " << i;
+  }
+  // With a drive that accelerates at once, the timing is the velocity limits' alone: halving the
+  // speed scale doubles the duration.
+  parameters.joint_acceleration = 1000.0;
+  const double quick = timeJointPath(*model, {a, b, c}, parameters).duration();
+  EXPECT_LT(quick, trajectory.duration());
   parameters.speed_scale = 0.2;
-  EXPECT_NEAR(timeJointPath(*model, {a, b, c}, parameters).duration(), 2.0 * trajectory.duration(), 1e-12);
+  EXPECT_NEAR(timeJointPath(*model, {a, b, c}, parameters).duration(), 2.0 * quick, 0.02 * quick);
 }
 
 TEST(TimeJointPath, MisuseNamesTheArgument) {

@@ -16,4 +16,4 @@ decant_test(sim_robot_test
 # The physics world on Bullet dynamics (issue 20).
 decant_test(sim_physics_test
   SOURCES physics_world_test.cpp physics_arm_test.cpp
-  LIBS decant::sim)
+  LIBS decant::sim decant::planners)

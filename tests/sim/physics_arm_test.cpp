@@ -4,10 +4,16 @@
 #include "decant/core/random.hpp"
 #include "decant/core/units.hpp"
 #include "decant/kinematics/kinematic_data.hpp"
+#include "decant/kinematics/situation_kinematics.hpp"
 #include "decant/model/model_library.hpp"
+#include "decant/learners/termination.hpp"
+#include "decant/planners/ompl_planner.hpp"
+#include "decant/planners/path_planner.hpp"
+#include "decant/planners/planner_context.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <memory>
 
 namespace decant {
@@ -169,6 +175,103 @@ TEST(PhysicsArm, AVelocityStepNoDriveCanGiveFailsAtTheJointThatSaturates) {
   PhysicsWorld world2;
   PhysicsArm smooth(world2, model, kBase, from, 0.04);
   EXPECT_TRUE(smooth.track(move(*model, from, to, 0.5)).ok);
+}
+
+/// The iiwa14 with its tool pointing down over a 0.3 kg box (50 mm across the fingers) standing
+/// on a narrow pedestal; closes with `force` [N], then lifts the shoulder. Returns how far the box
+/// rose [m] and how far it moved in the tool frame [m].
+struct LiftOutcome {
+  double rise = 0.0, shift = 0.0, opening = 0.0, squeeze = 0.0;
+};
+LiftOutcome closeAndLift(double force) {
+  const auto model = arm("iiwa14");
+  PhysicsWorld world;
+  Eigen::VectorXd q(7);
+  q << 0, 0.5, 0, -1.6, 0, 1.04, 0;  // tool z (the approach) straight down at about (0.547, 0, 0.296)
+  PhysicsArm physics(world, model, Pose::Identity(), q, 0.09);
+  const Pose tool = physics.toolPose();
+  EXPECT_LT((tool.linear().col(2) - Vec3(0, 0, -1)).norm(), 0.01);
+  const Vec3 centre = tool.translation();
+  world.addStaticBody("pedestal", {{"p", Shape::box(0.02, 0.02, 0.1), Pose::Identity()}},
+                      Pose(Eigen::Translation3d(centre + Vec3(0, 0, -0.03 - 0.05))));
+  const int box = world.addRigidBody("box", {{"b", Shape::box(0.03, 0.05, 0.06), Pose::Identity()}},
+                                     Pose(Eigen::Translation3d(centre)), 0.3);
+  physics.setArmReference(q, Eigen::VectorXd::Zero(7));
+  physics.setGripperReference(0.0, 0.05, force);
+  for (int k = 0; k < 600; ++k) physics.step();  // 1.2 s: the fingers close on the box
+  LiftOutcome out;
+  out.opening = physics.gripperOpening();
+  out.squeeze = physics.gripperForce();
+  const Pose box_in_tool = physics.toolPose().inverse() * world.bodyPose(box);
+  const double z0 = world.bodyPose(box).translation().z();
+  Eigen::VectorXd up = q;
+  up[1] = 0.3;
+  up[3] = -1.75;
+  EXPECT_TRUE(physics.track(move(*model, q, up, 0.3), 0.2).ok);
+  out.rise = world.bodyPose(box).translation().z() - z0;
+  out.shift = ((physics.toolPose().inverse() * world.bodyPose(box)).translation() - box_in_tool.translation()).norm();
+  return out;
+}
+
+TEST(PhysicsArm, FingersCloseOnABoxAndCarryItByFrictionWhenTheySqueezeHardEnough) {
+  // Pads (0.8) on the box (0.6): mu = 0.48 per contact; a 0.3 kg box weighs 2.94 N.
+  const LiftOutcome firm = closeAndLift(20.0);  // carries up to 2 * 0.48 * 20 = 19 N
+  EXPECT_NEAR(firm.opening, 0.05, 2e-3);        // the fingers stopped at the box
+  EXPECT_NEAR(firm.squeeze, 20.0, 1.0);         // a stalled drive pushes at its force
+  EXPECT_GT(firm.rise, 0.03);
+  EXPECT_LT(firm.shift, 3e-3);
+  const LiftOutcome weak = closeAndLift(1.0);  // carries 0.96 N at most: the box slips out
+  EXPECT_NEAR(weak.opening, 0.05, 2e-3);
+  EXPECT_LT(weak.rise, 0.01);
+  EXPECT_GT(weak.shift, 0.02);
+}
+
+TEST(PhysicsArm, ThePlannersPathsRunOnEveryShippedArm) {
+  // The path planner's timing (each joint within its velocity limit times speed_scale) held to the
+  // drives' real effort limits: a free-space move from every arm's default scene.
+  for (const std::string& name : library().robotNames()) {
+    SCOPED_TRACE(name);
+    const SceneModel scene = library().scene(name + "_default");
+    const auto model = arm(name);
+    const Situation situation = situationFromScene(scene, library(), *model);
+    PlannerContext context(model);
+    context.setSituation(situation);
+    Pose target = context.toolPose(situation.joints);
+    target.translation() += Vec3(0.0, 0.2, 0.1);
+    PathRequest request;
+    request.target = target;
+    request.method = PathMethod::Hermite;
+    request.situation = situation;
+    const PathPlan plan = PathPlanner(context).solve(request, Termination{});
+    ASSERT_TRUE(plan.ok()) << plan.report.message;
+    PhysicsWorld world;
+    PhysicsArm physics(world, model, situation.base_pose, situation.joints, situation.gripper_opening);
+    const TrackingResult result = physics.track(plan.trajectory, 0.2);
+    EXPECT_TRUE(result.ok) << result.reason;
+    EXPECT_LT(result.final_error, 2e-3);
+    std::printf("%s: %.2f s, max tracking error %.4f rad, final %.5f rad\n", name.c_str(), plan.trajectory.duration(),
+                result.max_tracking_error, result.final_error);
+  }
+}
+
+TEST(PhysicsArm, TheJointPathTimingRunsOnEveryShippedArm) {
+  // The OMPL fallback's timing (timeJointPath: speed_scale of the velocity limits, within
+  // joint_acceleration) over a polyline with a corner, from rest to rest.
+  for (const std::string& name : library().robotNames()) {
+    SCOPED_TRACE(name);
+    const auto model = arm(name);
+    const Eigen::VectorXd a = configuration(*model, 0.0), c = configuration(*model, 0.4);
+    Eigen::VectorXd b = 0.5 * (a + c);
+    b[0] += 0.4;
+    b[1] -= 0.2;
+    const JointTrajectory trajectory = timeJointPath(*model, {a, b, c}, OmplParameters{});
+    PhysicsWorld world;
+    PhysicsArm physics(world, model, kBase, a, 0.04);
+    const TrackingResult result = physics.track(trajectory, 0.3);
+    EXPECT_TRUE(result.ok) << result.reason;
+    EXPECT_LT(result.final_error, 2e-3);
+    std::printf("%s: %.2f s, max tracking error %.4f rad\n", name.c_str(), trajectory.duration(), result.max_tracking_error);
+  }
 }
 
 TEST(PhysicsArm, TheSameCommandsGiveTheSameMotionBitForBit) {

@@ -22,6 +22,11 @@ struct OmplParameters {
   double shortcut_clearance = 0.002;
   double joint_speed = 0.5;          ///< Timing: joint speed limit used when the URDF gives none [rad/s].
   double speed_scale = 0.5;          ///< Timing: fraction of each joint's velocity limit used.
+  /// Timing: largest acceleration of any arm joint [rad/s^2 or m/s^2], from rest to rest
+  /// (limitAccelerations). URDF gives none; ours, below every shipped arm's drives (Universal Robots'
+  /// default joint acceleration is 1.4 rad/s^2 = 80 deg/s^2, Franka's limits are 7.5-20 rad/s^2), so
+  /// a drive's effort limit holds (docs/physics_simulator.md).
+  double joint_acceleration = 2.0;
 };
 
 /// OmplParameters by name.

@@ -57,8 +57,10 @@ protected:
 };
 
 /// Times a joint-space polyline: each segment takes the longest per-joint time at the joints'
-/// velocity limits (joint_speed where the URDF gives none) times speed_scale; repeated waypoints are
-/// dropped. Throws InvalidArgument naming "waypoints" or "parameters.*" for bad input.
+/// velocity limits (joint_speed where the URDF gives none) times speed_scale, repeated waypoints
+/// dropped; then every joint's acceleration is held within parameters.joint_acceleration, from rest
+/// to rest (limitAccelerations, segments cut into pieces of at most 0.05 rad). Throws
+/// InvalidArgument naming "waypoints" or "parameters.*" for bad input.
 JointTrajectory timeJointPath(const KinematicModel& model, const std::vector<Eigen::VectorXd>& waypoints,
                               const OmplParameters& parameters);
 

@@ -23,6 +23,11 @@ struct PathParameters {
   double tool_speed = 0.15;         ///< Ours: timing, tool speed along the spline [m/s].
   double speed_scale = 0.5;         ///< Ours: timing, fraction of each joint's velocity limit at most.
   double joint_speed = 0.5;         ///< Ours: timing, joint speed used where the URDF gives no limit [rad/s].
+  /// Timing: largest acceleration of any arm joint [rad/s^2 or m/s^2], from rest to rest
+  /// (limitAccelerations). URDF gives none; ours, below every shipped arm's drives (Universal Robots'
+  /// default joint acceleration is 1.4 rad/s^2 = 80 deg/s^2, Franka's limits are 7.5-20 rad/s^2), so
+  /// a drive's effort limit holds (docs/physics_simulator.md).
+  double joint_acceleration = 2.0;
   double min_segment_time = 1e-3;   ///< Ours: timing, shortest time between two samples [s] (times strictly increase).
   double min_distance = 1e-4;       ///< Ours: below this straight distance [m] the path only turns the tool (score 1).
   double near_vertical_cosine = kPathNearVerticalCosine; ///< See kPathNearVerticalCosine.
