@@ -47,7 +47,7 @@ struct PhysicsWorld::Impl {
   PhysicsWorldOptions options;
   std::unique_ptr<btDefaultCollisionConfiguration> configuration;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
-  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btBroadphaseInterface> broadphase;  ///< Sweep and prune (physics_world.cpp).
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::vector<PhysicsBody> bodies;
@@ -71,7 +71,9 @@ struct PhysicsWorld::Impl {
 std::unique_ptr<btConvexShape> makeDynamicsShape(const Shape& shape, double margin);
 /// Applies a body's surface properties to its collision object.
 void applySurface(btCollisionObject& object, const SurfaceProperties& surface);
-/// Throws InvalidArgument("name") unless the name is non-empty and free in the world.
+/// Bodies a physics world holds (below the broadphase's handles, leaving room for robot links).
+inline constexpr std::size_t kMaxPhysicsBodies = 60000;
+/// Throws InvalidArgument("name") unless the name is non-empty and free in the world and the world is not full.
 void requireFreeBodyName(const PhysicsWorld::Impl& impl, const std::string& name);
 
 }  // namespace decant

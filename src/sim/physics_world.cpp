@@ -1,6 +1,6 @@
 // The physics world (physics_world.hpp): a btMultiBodyDynamicsWorld with the sequential-impulse
-// multibody solver, a dynamic-AABB broadphase and the default collision configuration, stepped at
-// a fixed step. Every body's collision object carries its id as user index, so contacts map back
+// multibody solver, a sweep-and-prune broadphase on tight boxes (PaddedDynamicsWorld) and the
+// default collision configuration, stepped at a fixed step. Every body's collision object carries its id as user index, so contacts map back
 // to names without a search.
 
 #include "physics_bullet.hpp"
@@ -61,9 +61,50 @@ void applySurface(btCollisionObject& object, const SurfaceProperties& surface) {
 void requireFreeBodyName(const PhysicsWorld::Impl& impl, const std::string& name) {
   require(!name.empty(), "name", "must not be empty");
   require(!impl.by_name.count(name), "name", "'" + name + "' is already a body of the physics world");
+  require(impl.bodies.size() < kMaxPhysicsBodies, "name",
+          "the physics world is full (" + std::to_string(kMaxPhysicsBodies) + " bodies)");
 }
 
 namespace {
+
+/// Half the side of the broadphase's world box [m] (a robot cell is a few metres; objects beyond
+/// still collide, their boxes clamped).
+constexpr double kBroadphaseHalfExtent = 1000.0;
+/// Broadphase handles (bodies and robot links) a world holds.
+constexpr unsigned kMaxBroadphaseHandles = 1u << 16;
+
+/// The dynamics world with tight broadphase boxes. Bullet pads every object's box by its global
+/// gContactBreakingThreshold (2 cm) and the dynamic-AABB tree fattens moving boxes by a further
+/// 5 cm (gDbvtMargin), which pairs every 3 mm particle in a cup with every other one (180 000
+/// pairs and manifolds for 600 particles). Here boxes are padded by options.pair_padding only and
+/// the sweep-and-prune broadphase pairs exactly the overlapping boxes.
+class PaddedDynamicsWorld final : public btMultiBodyDynamicsWorld {
+public:
+  PaddedDynamicsWorld(btDispatcher* dispatcher, btBroadphaseInterface* broadphase, btMultiBodyConstraintSolver* solver,
+                      btCollisionConfiguration* configuration, double padding)
+      : btMultiBodyDynamicsWorld(dispatcher, broadphase, solver, configuration), padding_(padding) {}
+
+  void updateAabbs() override {
+    const btVector3 pad(padding_, padding_, padding_);
+    for (int i = 0; i < m_collisionObjects.size(); ++i) {
+      btCollisionObject* object = m_collisionObjects[i];
+      if (!m_forceUpdateAllAabbs && !object->isActive()) continue;
+      btVector3 lo, hi;
+      object->getCollisionShape()->getAabb(object->getWorldTransform(), lo, hi);
+      if (getDispatchInfo().m_useContinuous && object->getInternalType() == btCollisionObject::CO_RIGID_BODY &&
+          !object->isStaticOrKinematicObject()) {
+        btVector3 lo2, hi2;  // the swept box of this step, as Bullet's own update
+        object->getCollisionShape()->getAabb(object->getInterpolationWorldTransform(), lo2, hi2);
+        lo.setMin(lo2);
+        hi.setMax(hi2);
+      }
+      m_broadphasePairCache->setAabb(object->getBroadphaseHandle(), lo - pad, hi + pad, m_dispatcher1);
+    }
+  }
+
+private:
+  double padding_;
+};
 
 void requireSurface(const SurfaceProperties& s) {
   requireNonNegative(s.friction, "surface.friction");
@@ -117,14 +158,18 @@ PhysicsWorld::PhysicsWorld(const PhysicsWorldOptions& options) : impl_(std::make
   requireNonNegative(options.gravity, "options.gravity");
   require(std::isfinite(options.contact_margin) && options.contact_margin >= 0.0 && options.contact_margin <= 0.01,
           "options.contact_margin", "must lie in [0, 0.01] m");
+  require(std::isfinite(options.pair_padding) && options.pair_padding >= 0.0 && options.pair_padding <= 0.1,
+          "options.pair_padding", "must lie in [0, 0.1] m");
   Impl& m = *impl_;
   m.options = options;
   m.configuration = std::make_unique<btDefaultCollisionConfiguration>();
   m.dispatcher = std::make_unique<btCollisionDispatcher>(m.configuration.get());
-  m.broadphase = std::make_unique<btDbvtBroadphase>();
+  const btVector3 extent(kBroadphaseHalfExtent, kBroadphaseHalfExtent, kBroadphaseHalfExtent);
+  m.broadphase = std::make_unique<bt32BitAxisSweep3>(-extent, extent, kMaxBroadphaseHandles, nullptr,
+                                                     /*disableRaycastAccelerator=*/true);
   m.solver = std::make_unique<btMultiBodyConstraintSolver>();
-  m.world = std::make_unique<btMultiBodyDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(), m.solver.get(),
-                                                       m.configuration.get());
+  m.world = std::make_unique<PaddedDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(), m.solver.get(),
+                                                  m.configuration.get(), options.pair_padding);
   m.world->setGravity(btVector3(0, 0, -options.gravity));
   btContactSolverInfo& info = m.world->getSolverInfo();
   info.m_numIterations = options.solver_iterations;
@@ -172,6 +217,27 @@ int PhysicsWorld::addRigidBody(const std::string& name, const std::vector<Collis
   body.name = name;
   body.kind = PhysicsBodyKind::Rigid;
   body.mass = mass;
+
+  // A single sphere centred at the frame (a particle): the bare sphere, its centre the centre of mass.
+  if (shapes.size() == 1 && shapes.front().shape.type == Shape::Type::Sphere &&
+      shapes.front().origin.matrix() == Pose::Identity().matrix()) {
+    auto sphere = std::make_unique<btSphereShape>(shapes.front().shape.radius());
+    btVector3 inertia;
+    sphere->calculateLocalInertia(mass, inertia);
+    body.motion = std::make_unique<btDefaultMotionState>(toBulletTransform(pose));
+    btRigidBody::btRigidBodyConstructionInfo info(mass, body.motion.get(), sphere.get(), inertia);
+    info.m_friction = surface.friction;
+    info.m_rollingFriction = surface.rolling_friction;
+    info.m_spinningFriction = surface.spinning_friction;
+    info.m_restitution = surface.restitution;
+    auto rigid = std::make_unique<btRigidBody>(info);
+    rigid->setActivationState(DISABLE_DEACTIVATION);
+    body.shape = std::move(sphere);
+    body.object = rigid.get();
+    body.owned_object = std::move(rigid);
+    impl_->world->addRigidBody(btRigidBody::upcast(body.object));
+    return impl_->registerBody(std::move(body));
+  }
 
   // Centre of mass and principal axes from the shapes' volumes; the compound is rebuilt about them.
   std::vector<double> volumes;
@@ -259,6 +325,23 @@ void PhysicsWorld::setBodyPose(int body, const Pose& pose) {
   rigid->setAngularVelocity(btVector3(0, 0, 0));
   rigid->clearForces();
   if (b.active) impl_->world->updateSingleAabb(rigid);
+}
+
+void PhysicsWorld::applyForce(int body, const Vec3& force) {
+  PhysicsBody& b = impl_->body(body);
+  auto* rigid = btRigidBody::upcast(b.object);
+  require(b.kind == PhysicsBodyKind::Rigid && rigid, "body", "'" + b.name + "' is not a rigid body");
+  require(force.allFinite(), "force", "must be finite");
+  rigid->applyCentralForce(toBulletVector(force));
+}
+
+void PhysicsWorld::setDamping(int body, double linear, double angular) {
+  PhysicsBody& b = impl_->body(body);
+  auto* rigid = btRigidBody::upcast(b.object);
+  require(b.kind == PhysicsBodyKind::Rigid && rigid, "body", "'" + b.name + "' is not a rigid body");
+  require(std::isfinite(linear) && linear >= 0.0 && linear <= 1.0, "linear", "must lie in [0, 1]");
+  require(std::isfinite(angular) && angular >= 0.0 && angular <= 1.0, "angular", "must lie in [0, 1]");
+  rigid->setDamping(linear, angular);
 }
 
 void PhysicsWorld::removeRigidBody(int body) {

@@ -13,6 +13,8 @@
 //   cylinders' edges by it, inside their extents; spheres and capsules are exact).
 // - A rigid body's mass is spread over its shapes in proportion to their volumes (overlaps count
 //   twice); its centre of mass and inertia follow from that (btCompoundShape's principal axes).
+//   A body of a single sphere centred at its frame (a particle) is the bare btSphereShape, no
+//   compound: the same dynamics, a cheaper sphere-sphere contact.
 
 #include "decant/core/pose.hpp"
 #include "decant/model/shape.hpp"
@@ -29,6 +31,7 @@ struct PhysicsWorldOptions {
   int solver_iterations = 40;      ///< Sequential-impulse iterations per step.
   double gravity = 9.80665;        ///< Magnitude of gravity along -z [m/s^2] (kGravity).
   double contact_margin = 0.0005;  ///< Collision margin of boxes and cylinders [m] (header comment).
+  double pair_padding = 0.002;     ///< Ours: broadphase boxes grow by this [m] (Bullet's 2 cm pairs a 3 mm particle with hundreds); 2 mm is a step's travel at 1 m/s.
 };
 
 /// Surface properties of a body (Bullet's combined per pair as the product of both sides').
@@ -55,7 +58,8 @@ struct PhysicsContact {
 class PhysicsWorld {
 public:
   /// Throws InvalidArgument("options.FIELD") for a time step outside (0, 0.05] s, fewer than one
-  /// solver iteration, a negative or non-finite gravity or a margin outside [0, 0.01] m.
+  /// solver iteration, a negative or non-finite gravity, a margin outside [0, 0.01] m or a pair
+  /// padding outside [0, 0.1] m.
   explicit PhysicsWorld(const PhysicsWorldOptions& options = {});
   ~PhysicsWorld();
   PhysicsWorld(const PhysicsWorld&) = delete;
@@ -89,6 +93,14 @@ public:
   double mass(int body) const;
   /// Places a rigid body's frame at `pose`, at rest. Throws InvalidArgument("body") unless rigid.
   void setBodyPose(int body, const Pose& pose);
+  /// Applies `force` [N] (world frame) at a rigid body's centre of mass for the next step only
+  /// (Bullet clears forces after every step). Throws InvalidArgument("body") unless rigid,
+  /// ("force") unless finite.
+  void applyForce(int body, const Vec3& force);
+  /// Sets a rigid body's velocity damping: each second its linear (angular) velocity keeps the
+  /// fraction 1 - linear (1 - angular) (Bullet's (1 - d)^dt per step). Throws InvalidArgument("body")
+  /// unless rigid, ("linear") or ("angular") outside [0, 1].
+  void setDamping(int body, double linear, double angular);
   /// Removes a rigid body from the simulation; its id stays (pose frozen, no contacts).
   void removeRigidBody(int body);
   /// True while the body takes part in the simulation.
