@@ -12,6 +12,7 @@ decant_layer(sim
     simulated_robot.cpp
     world_perturbation.cpp
     physics_world.cpp
+    physics_container.cpp
   PUBLIC_DEPS decant::skills decant::tactile decant::collision decant::kinematics decant::model decant::core Eigen3::Eigen
   PRIVATE_DEPS BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 # Bullet in double precision stays private (as in the validation layer).
