@@ -13,6 +13,8 @@ decant_layer(sim
     world_perturbation.cpp
     physics_world.cpp
     physics_container.cpp
+    particle_material.cpp
+    particle_set.cpp
   PUBLIC_DEPS decant::skills decant::tactile decant::collision decant::kinematics decant::model decant::core Eigen3::Eigen
   PRIVATE_DEPS BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 # Bullet in double precision stays private (as in the validation layer).

@@ -15,5 +15,5 @@ decant_test(sim_robot_test
 
 # The physics world on Bullet dynamics (issue 20).
 decant_test(sim_physics_test
-  SOURCES physics_world_test.cpp physics_container_test.cpp
+  SOURCES physics_world_test.cpp physics_container_test.cpp particle_material_test.cpp
   LIBS decant::sim)

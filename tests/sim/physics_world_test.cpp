@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 namespace decant {
 namespace {
@@ -92,6 +94,61 @@ TEST(PhysicsWorld, RefusesBadBodiesNamingTheArgument) {
   EXPECT_EQ(argumentOf([] { PhysicsWorldOptions o; o.time_step = 0.0; PhysicsWorld w(o); }), "options.time_step");
   EXPECT_EQ(world.findBody("table"), 0);
   EXPECT_EQ(world.findBody("nothing"), -1);
+}
+
+
+TEST(PhysicsWorld, AForceActsForOneStepAndDampingSlowsABody) {
+  PhysicsWorld world;
+  const std::vector<CollisionShape> ball{{"s", Shape::sphere(0.01), Pose::Identity()}};
+  const int hover = world.addRigidBody("hover", ball, Pose(Eigen::Translation3d(0, 0, 1.0)), 0.2);
+  const int fall = world.addRigidBody("fall", ball, Pose(Eigen::Translation3d(0.5, 0, 1.0)), 0.2);
+  const int damped = world.addRigidBody("damped", ball, Pose(Eigen::Translation3d(1.0, 0, 1.0)), 0.2);
+  world.setDamping(damped, 0.5, 0.5);
+  // Lifting its weight before every step holds a body in the air; the force does not persist.
+  for (int k = 0; k < 250; ++k) {
+    world.applyForce(hover, Vec3(0, 0, 0.2 * world.options().gravity));
+    world.step();
+  }
+  EXPECT_NEAR(world.bodyPose(hover).translation().z(), 1.0, 1e-9);
+  world.step();  // no force: it starts to fall
+  EXPECT_NEAR(world.linearVelocity(hover).z(), -world.options().gravity * world.options().time_step, 1e-9);
+  // Damping 0.5 keeps half the velocity per second: the damped body falls slower, as dv/dt = -g - c v.
+  const double v_free = world.linearVelocity(fall).z(), v_damped = world.linearVelocity(damped).z();
+  EXPECT_NEAR(v_free, -world.options().gravity * 0.502, 1e-6);
+  const double c = -std::log(1.0 - 0.5), t = 0.502;  // dv/dt = -g - c v
+  EXPECT_NEAR(v_damped, -world.options().gravity / c * (1.0 - std::exp(-c * t)), 0.01 * std::abs(v_damped));
+  EXPECT_GT(v_damped, 0.9 * v_free);  // slower
+  // The bare sphere (one centred sphere) keeps a solid sphere's mass and reports its frame.
+  EXPECT_NEAR(world.mass(fall), 0.2, 1e-15);
+  EXPECT_NEAR(world.bodyPose(fall).translation().x(), 0.5, 1e-12);
+  const auto argumentOf = [](const auto& call) {
+    try {
+      call();
+    } catch (const InvalidArgument& e) {
+      return e.argument();
+    }
+    return std::string("nothing thrown");
+  };
+  const int wall = world.addStaticBody("wall", {{"b", Shape::box(0.1, 0.1, 0.1), Pose::Identity()}}, Pose::Identity());
+  EXPECT_EQ(argumentOf([&] { world.applyForce(wall, Vec3::UnitZ()); }), "body");
+  EXPECT_EQ(argumentOf([&] { world.applyForce(hover, Vec3(std::nan(""), 0, 0)); }), "force");
+  EXPECT_EQ(argumentOf([&] { world.setDamping(hover, 1.5, 0.0); }), "linear");
+  EXPECT_EQ(argumentOf([&] { world.setDamping(hover, 0.0, -0.1); }), "angular");
+  EXPECT_EQ(argumentOf([] { PhysicsWorldOptions o; o.pair_padding = -1.0; PhysicsWorld w(o); }), "options.pair_padding");
+}
+
+TEST(PhysicsWorld, FourHundredSmallSpheresRestOnTheTable) {
+  // Many small spheres in contact (the particles' case) with tight broadphase boxes: none sinks
+  // into the table.
+  PhysicsWorld world;
+  addTable(world);
+  int last = -1;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j)
+      last = world.addRigidBody(std::string("s").append(std::to_string(20 * i + j)), {{"s", Shape::sphere(0.003), Pose::Identity()}},
+                                Pose(Eigen::Translation3d(0.0062 * i, 0.0062 * j, 0.7031 + 0.0001 * ((i + j) % 3))), 0.001);
+  world.run(0.5);
+  for (int b = 1; b <= last; ++b) EXPECT_GT(world.bodyPose(b).translation().z(), 0.7 + 0.003 - 2e-4) << b;
 }
 
 }  // namespace
