@@ -110,7 +110,8 @@ TEST(ParticleMaterial, RefusesNamingTheArgument) {
 struct PourRig {
   PhysicsWorld world{particleWorldOptions()};
   ContainerModel container;
-  int table = -1, source = -1;
+  int table = -1, source = -1, receiver = -1;
+  ContainerModel bowl = library().container("receiver_bowl");
   Pose upright = Pose::Identity();
   Vec3 pivot_c = Vec3::Zero();  // the lip, container frame
   std::unique_ptr<ParticleSet> particles;
@@ -127,6 +128,11 @@ struct PourRig {
     for (const Vec3& m : container.mouth) lip_x = std::max(lip_x, m.x());
     pivot_c = Vec3(std::min(lip_x, container.inner.radius), 0.0, container.inner.bottom + container.inner.height);
     particles = std::make_unique<ParticleSet>(world, source, container, material, fill, seed, options);
+    // A static bowl on the table under the lip, 3 cm further out.
+    const double bowl_lowest = boundingBox(containerShellShapes(bowl)).min().z();
+    receiver = addContainerBody(world, "receiver", bowl,
+                                Pose(Eigen::Translation3d((upright * pivot_c).x() + 0.03, 0.0, 0.7 - bowl_lowest)),
+                                ContainerBodyKind::Static);
   }
   /// The source tilted by theta about the container's +y axis through the lip (+x side down).
   Pose at(double theta) const {
@@ -196,6 +202,29 @@ TEST(ParticleSet, FillsTheInnerVolumeWithoutOverlapAndStaysInUpright) {
   EXPECT_LT(set.massBelow(bottom + 0.25 * cup.inner.height), 0.7 * fill);  // it is a pile, not a puddle
 }
 
+TEST(ParticleSet, FillsATiltedContainerFromItsLowSide) {
+  // A cup held at 30 deg (+x side down): the particles fill the inner volume from its lowest part.
+  const MaterialModel peas = library().material("peas");
+  const ContainerModel cup = library().container("cup_wide");
+  PhysicsWorld world(particleWorldOptions());
+  const Pose tilted(Eigen::Translation3d(0.0, 0.0, 0.9) * Eigen::AngleAxisd(deg2rad(30.0), Vec3::UnitY()));
+  const int body = addContainerBody(world, "cup", cup, tilted);
+  ParticleOptions o;
+  o.count = 200;
+  const ParticleSet set(world, body, cup, peas, 0.2 * InnerVolume(cup).capacity() * peas.bulk_density, 3, o);
+  Vec3 mean = Vec3::Zero();
+  for (int i = 0; i < set.count(); ++i) {
+    const Vec3 p = tilted.inverse() * set.position(i);
+    EXPECT_TRUE(innerVolumeContains(cup, p, set.material().radius)) << i;
+    mean += p / set.count();
+  }
+  // Towards the low side, as the held volume's centroid (InnerVolume) is.
+  const Vec3 held = InnerVolume(cup).centroid(0.2 * InnerVolume(cup).capacity(), tilted.linear());
+  EXPECT_GT(held.x(), 0.005);
+  EXPECT_GT(mean.x(), 0.5 * held.x()) << held.transpose();
+  EXPECT_LT(mean.z(), cup.inner.bottom + 0.3 * cup.inner.height);
+}
+
 TEST(ParticleSet, PoursPastTheFlowModelsOnsetAndHoldsWellBelowIt) {
   const MaterialModel rice = library().material("rice");
   const ContainerModel cup = library().container("cup_wide");
@@ -206,15 +235,22 @@ TEST(ParticleSet, PoursPastTheFlowModelsOnsetAndHoldsWellBelowIt) {
   {
     PourRig below("cup_wide", rice, fill, 11);
     below.pour(0.3, onset - 0.3, 1.0, 0.5);
+    std::cout << "[ pour ] rice, cup_wide at " << rad2deg(onset - 0.3) << " deg: " << below.poured() / fill << "\n";
     EXPECT_LE(below.poured(), 0.01 * fill) << "tilt " << rad2deg(onset - 0.3) << " deg";
   }
+  double received = 0.0;
   const auto pastOnset = [&](std::uint64_t seed) {
     PourRig past("cup_wide", rice, fill, seed);
     past.pour(0.3, onset + repose + 0.3, 1.0, 0.5);
+    received = past.particles->massInside(past.receiver, past.bowl);
     return past.poured();
   };
   const double poured = pastOnset(11);
+  std::cout << "[ pour ] rice, cup_wide at " << rad2deg(onset + repose + 0.3) << " deg: " << poured / fill
+            << " of the fill poured, " << received / fill << " in the bowl\n";
   EXPECT_GE(poured, 0.1 * fill) << "tilt " << rad2deg(onset + repose + 0.3) << " deg";
+  // Most of it lands in the bowl under the lip (the rest is still falling or bounced off).
+  EXPECT_GE(received, 0.5 * poured) << received << " of " << poured << " kg";
   // The same seed pours the same mass, bit for bit.
   EXPECT_EQ(pastOnset(11), poured);
 }
@@ -232,8 +268,11 @@ TEST(ParticleSet, LiquidParticlesPourWhereGrainsStillHold) {
     rig.pour(0.3, onset + 0.45, 1.0, 0.5);
     return rig.poured() / (volume * m.bulk_density);
   };
-  EXPECT_GE(poured(water), 0.1);
-  EXPECT_LE(poured(rice), 0.03);
+  const double from_water = poured(water), from_rice = poured(rice);
+  std::cout << "[ pour ] cup_wide at " << rad2deg(onset + 0.45) << " deg: water " << from_water << ", rice " << from_rice
+            << " of the fill\n";
+  EXPECT_GE(from_water, 0.1);
+  EXPECT_LE(from_rice, 0.03);
 }
 
 TEST(ParticleSet, CohesionHoldsAJamProneMaterialTogether) {
@@ -251,6 +290,8 @@ TEST(ParticleSet, CohesionHoldsAJamProneMaterialTogether) {
     return rig.poured();
   };
   const double free_flow = poured(loose), cohesive = poured(coffee);
+  std::cout << "[ pour ] coffee, mug at " << rad2deg(tilt) << " deg: " << free_flow / fill << " without cohesion, "
+            << cohesive / fill << " with\n";
   EXPECT_GE(free_flow, 0.15 * fill);
   EXPECT_LE(cohesive, 0.3 * free_flow) << "free " << free_flow << " kg, cohesive " << cohesive << " kg";
 }

@@ -79,9 +79,20 @@ revolved:
   inner: [[0.026, 0.095], [0.04, 0.2]]
 )";
 
+/// A bottle as revolved profiles: a body, a shoulder narrowing to a neck.
+const std::string kBottle = R"(name: profiled_bottle
+role: source
+empty_mass: 0.05
+graspable: {p1: [0, 0, 0.03], p2: [0, 0, 0.12], width: 0.066}
+revolved:
+  outer: [[0.033, 0], [0.033, 0.15], [0.015, 0.18], [0.015, 0.2]]
+  inner: [[0.031, 0.003], [0.031, 0.15], [0.013, 0.18], [0.013, 0.2]]
+)";
+
 std::vector<ContainerModel> everyContainer() {
   std::vector<ContainerModel> all = library().allContainers();
   all.push_back(parseContainer(kGlass, "glass.yaml"));
+  all.push_back(parseContainer(kBottle, "profiled_bottle.yaml"));
   return all;
 }
 
@@ -116,8 +127,7 @@ TEST(PhysicsContainer, TheShellLeavesTheInnerVolumeFreeAndEnclosesIt) {
       }
     }
     EXPECT_GT(walls, 150) << c.name;
-    EXPECT_TRUE(insideAny(shell, Vec3(0.1 * t, 0.0, c.inner.bottom - 0.5 * t)) || c.inner.profile.front().x() == 0.0)
-        << c.name << " bottom";
+    EXPECT_TRUE(insideAny(shell, Vec3(0.1 * t, 0.0, c.inner.bottom - 0.5 * t))) << c.name << " bottom";
     // The mouth stays open: its centre just above the inner top is in no shape.
     const Vec3 mouth = c.mouthCentre();
     EXPECT_FALSE(insideAny(shell, Vec3(mouth.x(), mouth.y(), top + 0.5 * t))) << c.name << " mouth";
