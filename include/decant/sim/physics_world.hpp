@@ -15,6 +15,8 @@
 //   twice); its centre of mass and inertia follow from that (btCompoundShape's principal axes).
 //   A body of a single sphere centred at its frame (a particle) is the bare btSphereShape, no
 //   compound: the same dynamics, a cheaper sphere-sphere contact.
+// - Broadphase boxes are each body's box over the step's predicted motion, padded by
+//   `pair_padding` (not Bullet's global 2 cm), in a sweep-and-prune broadphase over +-1 km.
 
 #include "decant/core/pose.hpp"
 #include "decant/model/shape.hpp"
