@@ -1,7 +1,7 @@
 // The physics world (physics_world.hpp): a btMultiBodyDynamicsWorld with the sequential-impulse
 // multibody solver, a sweep-and-prune broadphase on tight boxes (PaddedDynamicsWorld) and the
-// default collision configuration, stepped at a fixed step. Every body's collision object carries its id as user index, so contacts map back
-// to names without a search.
+// default collision configuration, stepped at a fixed step. Every body's collision object
+// carries its id as user index, so contacts map back to names without a search.
 
 #include "physics_bullet.hpp"
 

@@ -20,8 +20,9 @@
 //   films and drops, splashing; the damping also slows free fall (a drag on every particle).
 // - Jam-prone materials (cohesion class >= 1: low, medium, high; coffee powder, paper clips): a
 //   short-range attraction between particles, cohesion_bond * class * the particle's weight
-//   (standard gravity) at contact, falling linearly to 0 at a gap of cohesion_range * r, applied as forces before each
-//   step (ParticleSet::applyForces). Not captured: interlocking of clips, humidity, caking.
+//   (standard gravity) at contact, falling linearly to 0 at a gap of cohesion_range * r, applied
+//   as forces before each step (ParticleSet::applyForces). Not captured: interlocking of clips,
+//   humidity, caking.
 
 #include "decant/model/material_model.hpp"
 #include "decant/sim/physics_world.hpp"
