@@ -352,11 +352,13 @@ std::vector<Vec2> horizontalOutline(const CollisionShape& s) {
   return out;
 }
 
-/// True when the shape reaches into the inner volume's column between its bottom and top.
-bool reachesInside(const CollisionShape& s, const InnerGeometry& inner) {
+/// True when the shape reaches into the inner volume's column between its bottom and top, or
+/// lies over the mouth above the inner top (a nozzle, a cap), where it would plug the mouth.
+bool replacedByShell(const CollisionShape& s, const InnerGeometry& inner, const std::vector<Vec2>& mouth) {
   const Eigen::AlignedBox3d box = s.shape.boundingBox(s.origin);
-  if (box.max().z() <= inner.bottom + kTiny || box.min().z() >= topOf(inner) - kTiny) return false;
   const std::vector<Vec2> outline = horizontalOutline(s);
+  if (box.max().z() > topOf(inner) - kTiny && polygonsOverlap(outline, mouth)) return true;
+  if (box.max().z() <= inner.bottom + kTiny || box.min().z() >= topOf(inner) - kTiny) return false;
   if (!inner.footprint.empty()) return polygonsOverlap(outline, inner.footprint);
   const double radius = inner.radius > 0.0 ? inner.radius : topOutline(inner).radius;  // a profile: its widest
   if (pointInPolygon(Vec2::Zero(), outline)) return true;
@@ -464,7 +466,7 @@ std::vector<CollisionShape> containerShellShapes(const ContainerModel& container
   }
   out.insert(out.end(), lid.begin(), lid.end());
   for (const CollisionShape& s : container.collision)
-    if (!reachesInside(s, in)) out.push_back(s);
+    if (!replacedByShell(s, in, mouth)) out.push_back(s);
   return out;
 }
 

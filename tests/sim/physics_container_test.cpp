@@ -175,6 +175,11 @@ TEST(PhysicsContainer, KeepsOnlyTheSolidsClearOfTheInnerVolume) {
   clip.clip_spout = true;
   EXPECT_EQ(names(containerShellShapes(library().container("jug_measuring"), clip)),
             std::vector<std::string>{"handle"});  // the spout box reaches into the column
+  // A nozzle wholly above the inner top, over the mouth, would plug it: it goes too.
+  ContainerModel capped = library().container("cup_wide");
+  capped.collision.push_back({"nozzle", Shape::cylinder(0.01, 0.02), Pose(Eigen::Translation3d(0, 0, 0.11))});
+  capped.collision.push_back({"lug", Shape::box(0.01, 0.01, 0.02), Pose(Eigen::Translation3d(0.06, 0, 0.11))});
+  EXPECT_EQ(names(containerShellShapes(capped)), std::vector<std::string>{"lug"});
   // The glass keeps its foot and stem (below the raised bowl), not the bowl's cylinders.
   const ContainerModel glass = parseContainer(kGlass, "glass.yaml");
   const std::vector<std::string> kept = names(containerShellShapes(glass));

@@ -21,7 +21,8 @@
 // - The model's collision shapes that lie wholly outside the inner volume (its footprint column
 //   between the inner bottom and top, by the shapes' horizontal outlines): a stem, a foot below a
 //   raised bottom, a handle; they stay solid. Shapes overlapping the inner volume (the body, a
-//   neck, a lid) are replaced by the shell; no shape is cut.
+//   neck, a lid) or lying over the mouth above the inner top (a nozzle, which would plug it) are
+//   replaced by the shell; no shape is cut.
 //
 // What is not modelled:
 // - The real wall thickness and outer shape: the shell's outside is the inner volume grown by
