@@ -225,6 +225,39 @@ TEST(ParticleSet, FillsATiltedContainerFromItsLowSide) {
   EXPECT_LT(mean.z(), cup.inner.bottom + 0.3 * cup.inner.height);
 }
 
+TEST(ParticleSet, AnUpsideDownCartonLosesParticlesOnlyThroughItsMouth) {
+  // The lid's strips and the walls leave no gap: whatever leaves falls from under the mouth.
+  const MaterialModel water = library().material("water");
+  const ContainerModel carton = library().container("carton_juice");
+  PhysicsWorld world(particleWorldOptions());
+  const Pose flipped(Eigen::Translation3d(0.0, 0.0, 1.0) * Eigen::AngleAxisd(kPi, Vec3::UnitX()));
+  const int body = addContainerBody(world, "carton", carton, flipped, ContainerBodyKind::Static);
+  ParticleOptions o;
+  o.count = 400;
+  ParticleSet set(world, body, carton, water, 0.3 * InnerVolume(carton).capacity() * water.bulk_density, 5, o);
+  ASSERT_LT(2.0 * set.material().radius, carton.inner.mouth_opening);  // grains can pass the mouth
+  // Where each particle is (container frame) on the first step it is found outside the inner volume.
+  double mouth_radius = 0.0;
+  for (const Vec3& m : carton.mouth) mouth_radius = std::max(mouth_radius, (m - carton.mouthCentre()).norm());
+  const double top = carton.inner.bottom + carton.inner.height;
+  std::vector<bool> left(static_cast<std::size_t>(set.count()), false);
+  int out = 0;
+  for (int k = 0; k < 300; ++k) {
+    set.step();
+    for (int i = 0; i < set.count(); ++i) {
+      if (left[static_cast<std::size_t>(i)]) continue;
+      const Vec3 p = flipped.inverse() * set.position(i);
+      if (innerVolumeContains(carton, p)) continue;
+      left[static_cast<std::size_t>(i)] = true;
+      ++out;
+      EXPECT_GT(p.z(), top - 1e-3) << i;  // through the top, not a wall or the bottom
+      EXPECT_LT((p - carton.mouthCentre()).head<2>().norm(), mouth_radius + 1e-3) << i << " at " << p.transpose();
+    }
+  }
+  EXPECT_GT(out, 10);  // it does pour through the mouth
+  EXPECT_GT(set.massInside(body, carton), 0.5 * set.totalMass());  // but slowly: the mouth is ~3 particles wide
+}
+
 TEST(ParticleSet, PoursPastTheFlowModelsOnsetAndHoldsWellBelowIt) {
   const MaterialModel rice = library().material("rice");
   const ContainerModel cup = library().container("cup_wide");
