@@ -151,5 +151,30 @@ TEST(PhysicsWorld, FourHundredSmallSpheresRestOnTheTable) {
   for (int b = 1; b <= last; ++b) EXPECT_GT(world.bodyPose(b).translation().z(), 0.7 + 0.003 - 2e-4) << b;
 }
 
+TEST(PhysicsWorld, RollingFrictionCombinesAsTheParticlesAssume) {
+  // particle_material.hpp relies on Bullet's pair rule r_a f_b + r_b f_a for rolling friction, a
+  // torque limit per normal force: a solid sphere then rolls to a stop at a = c g / (1.4 r).
+  const double r = 0.01, roll = 0.002, table_friction = 0.6;
+  PhysicsWorld world;
+  SurfaceProperties table;
+  table.friction = table_friction;
+  world.addStaticBody("table", {{"top", Shape::box(10.0, 10.0, 0.1), Pose(Eigen::Translation3d(0, 0, -0.05))}},
+                      Pose::Identity(), table);
+  SurfaceProperties ball;
+  ball.friction = 0.5;
+  ball.rolling_friction = roll;
+  const int b = world.addRigidBody("ball", {{"s", Shape::sphere(r), Pose::Identity()}}, Pose(Eigen::Translation3d(0, 0, r)),
+                                   0.1, ball);
+  world.run(0.1);
+  world.applyForce(b, Vec3(0.1 * 1.0 / world.options().time_step, 0, 0));  // 1 m/s in one step
+  world.run(0.3);                                                          // sliding turns into rolling
+  const double v0 = world.linearVelocity(b).x();
+  world.run(0.2);
+  const double v1 = world.linearVelocity(b).x();
+  const double c = roll * table_friction;  // the table has no rolling friction of its own
+  EXPECT_GT(v1, 0.1);
+  EXPECT_NEAR((v0 - v1) / 0.2, c * world.options().gravity / (1.4 * r), 0.02 * c * 9.81 / (1.4 * r));
+}
+
 }  // namespace
 }  // namespace decant
