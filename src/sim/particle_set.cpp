@@ -91,6 +91,11 @@ ParticleSet::ParticleSet(PhysicsWorld& world, int container_body, const Containe
     return a.off_axis < b.off_axis;
   });
 
+  // All names free before any body is added, so a refusal leaves the world as it was.
+  for (int n = 0; n < options.count; ++n)
+    require(world.findBody(options.name + "_" + std::to_string(n)) < 0, "options.name",
+            "'" + options.name + "_" + std::to_string(n) + "' is already a body of the physics world");
+
   RandomStream random(seed);
   bodies_.reserve(static_cast<std::size_t>(options.count));
   const std::vector<CollisionShape> sphere{{"sphere", Shape::sphere(r), Pose::Identity()}};

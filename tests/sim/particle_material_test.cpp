@@ -103,7 +103,9 @@ TEST(ParticleMaterial, RefusesNamingTheArgument) {
   ParticleSet few(world, body, cup, rice, 0.01, 1, o);
   EXPECT_EQ(argumentOf([&] { few.body(10); }), "particle");
   EXPECT_EQ(world.bodyName(few.body(3)), "particle_3");
-  EXPECT_EQ(argumentOf([&] { ParticleSet(world, body, cup, rice, 0.01, 1, o); }), "name");  // names taken
+  const int bodies = world.bodyCount();
+  EXPECT_EQ(argumentOf([&] { ParticleSet(world, body, cup, rice, 0.01, 1, o); }), "options.name");  // names taken
+  EXPECT_EQ(world.bodyCount(), bodies);  // nothing added
 }
 
 /// A source on a kinematic tilt about a horizontal axis through its lip, above a table.

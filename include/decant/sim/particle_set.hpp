@@ -39,7 +39,8 @@ public:
   /// Fills the container body `container_body` (its shell from `container`, at its current pose)
   /// with `fill_mass` [kg] of `material` as options.count spheres. Throws InvalidArgument
   /// ("container_body") for an unknown body, ("fill_mass") for more than the inner capacity holds
-  /// at the bulk density or more particles than fit the lattice, and as particleMaterial().
+  /// at the bulk density or more particles than fit the lattice, ("options.name") when a particle's
+  /// name is taken, and as particleMaterial(); a refusal adds no body.
   ParticleSet(PhysicsWorld& world, int container_body, const ContainerModel& container, const MaterialModel& material,
               double fill_mass, std::uint64_t seed, const ParticleOptions& options = {});
 
