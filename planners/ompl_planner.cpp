@@ -235,17 +235,6 @@ bool knownBody(PlannerContext& context, const std::string& name) {
          context.validation().hasObject(name);
 }
 
-/// "A - B" of the first contact at q in the planning world ("unknown pair" when FCL names none).
-std::string collidingPair(PlannerContext& context, const Eigen::VectorXd& q, double opening) {
-  context.world().setState(q, opening);
-  CollisionRequest request;
-  request.contacts = true;
-  request.max_contacts = 1;
-  const CollisionResult result = context.world().check(request);
-  if (result.contacts.empty()) return "unknown pair";
-  return result.contacts.front().body_a + " - " + result.contacts.front().body_b;
-}
-
 /// The first arm joint (by name) of q outside the model's limits, or "" when within.
 std::string jointOutsideLimits(const KinematicModel& model, const Eigen::VectorXd& q) {
   for (int i = 0; i < model.dof(); ++i) {
@@ -475,13 +464,13 @@ JointPathPlan JointPathPlanner::doSolve(const JointPathRequest& request, const T
     return finish(PlanStatus::InvalidRequest, "the start tilts the held source beyond max_source_tilt");
   if (!checker.stateValid(start))
     return finish(PlanStatus::StartInCollision,
-                  "start state in collision (" + collidingPair(context, start, opening) + ")");
+                  "start state in collision (" + planners_detail::collidingPair(context, start, opening) + ")");
   if (const std::string joint = jointOutsideLimits(model, request.goal); !joint.empty())
     return finish(PlanStatus::Infeasible, "goal outside joint limits (" + joint + ")");
   if (tilted(request.goal)) return finish(PlanStatus::Infeasible, "the goal tilts the held source beyond max_source_tilt");
   if (!checker.stateValid(request.goal))
     return finish(PlanStatus::Infeasible,
-                  "goal in collision (" + collidingPair(context, request.goal, opening) + ")");
+                  "goal in collision (" + planners_detail::collidingPair(context, request.goal, opening) + ")");
 
   const RandomStream seeds(request.seed);
   std::vector<Eigen::VectorXd> path{start};  // start == goal: nothing to plan

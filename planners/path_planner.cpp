@@ -428,7 +428,8 @@ PathPlan PathPlanner::doSolve(const PathRequest& request, const Termination& ter
 
   // 1. The start state at true size, then everything else with the margin (REFERENCE §1: 1.1).
   if (!context.stateValid(start, request.gripper_opening))
-    return finish(PlanStatus::StartInCollision, "the start state is in collision");
+    return finish(PlanStatus::StartInCollision,
+                  "the start state is in collision (" + planners_detail::collidingPair(context, start, request.gripper_opening) + ")");
 
   // 2. The target must have an IK solution (from the start); a given goal must reach the target.
   Eigen::VectorXd goal = request.target_joints;

@@ -3,6 +3,7 @@
 #include "decant/core/error.hpp"
 #include "decant/core/json.hpp"
 #include "decant/learners/cmaes.hpp"
+#include "decant/collision/collision_request.hpp"
 #include "decant/learners/nlopt_search.hpp"
 
 #include <cmath>
@@ -106,5 +107,16 @@ StackResult runStack(const PlanningProblem& problem, const ExperienceStore* stor
   OptimizerStack stack(global, &polish);
   return stack.plan(problem, store, request, termination);
 }
+
+std::string collidingPair(PlannerContext& context, const Eigen::VectorXd& q, double opening) {
+  context.world().setState(q, opening);
+  CollisionRequest request;
+  request.contacts = true;
+  request.max_contacts = 1;
+  const CollisionResult result = context.world().check(request);
+  if (result.contacts.empty()) return "unknown pair";
+  return result.contacts.front().body_a + " - " + result.contacts.front().body_b;
+}
+
 
 }  // namespace decant::planners_detail

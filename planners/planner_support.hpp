@@ -92,6 +92,10 @@ private:
 /// URDF gives none, `joint_speed`) times `speed_scale`.
 Eigen::VectorXd timedJointSpeeds(const KinematicModel& model, double joint_speed, double speed_scale);
 
+/// "A - B" of the first contact at q (with the gripper opening) in the planning world, allowed
+/// contacts applied; "unknown pair" when FCL names none.
+std::string collidingPair(PlannerContext& context, const Eigen::VectorXd& q, double opening);
+
 /// Runs the optimizer stack (CMA-ES, BOBYQA as the polish when requested) for a problem.
 StackResult runStack(const PlanningProblem& problem, const ExperienceStore* store, const StackRequest& request,
                      const Termination& termination);

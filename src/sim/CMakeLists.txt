@@ -16,6 +16,7 @@ decant_layer(sim
     physics_container.cpp
     particle_material.cpp
     particle_set.cpp
+    physics_robot.cpp
   PUBLIC_DEPS decant::skills decant::tactile decant::collision decant::kinematics decant::model decant::core Eigen3::Eigen
   PRIVATE_DEPS BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 # Bullet in double precision stays private (as in the validation layer).

@@ -424,7 +424,13 @@ void PhysicsArm::setGripperReference(double opening, double speed, double max_fo
 
 void PhysicsArm::step() { impl_->step(); }
 
-TrackingResult PhysicsArm::track(const JointTrajectory& trajectory, double settle) {
+void PhysicsArm::hold() {
+  impl_->q_ref = impl_->armPositions();
+  impl_->qd_ref = Eigen::VectorXd::Zero(dof());
+}
+
+TrackingResult PhysicsArm::track(const JointTrajectory& trajectory, double settle,
+                                 const std::function<std::string()>& monitor) {
   Impl& m = *impl_;
   trajectory.requireValid(dof(), "trajectory");
   requireNonNegative(settle, "settle");
@@ -458,6 +464,13 @@ TrackingResult PhysicsArm::track(const JointTrajectory& trajectory, double settl
       m.opening_ref = m.opening_target;
     }
     m.step();
+    if (monitor) {
+      if (std::string why = monitor(); !why.empty()) {
+        hold();
+        result.seconds = m.world->time() - start_time;
+        return fail("", why);
+      }
+    }
     const Eigen::VectorXd error = (q - m.armPositions()).cwiseAbs();
     result.max_tracking_error = std::max(result.max_tracking_error, error.maxCoeff());
     result.final_error = error.maxCoeff();
@@ -470,6 +483,7 @@ TrackingResult PhysicsArm::track(const JointTrajectory& trajectory, double settl
                       "cannot follow: it lags its reference by %.3g at t = %.3f s with its effort at the limit %.4g",
                       error[j], t - t0, d.max_effort);
         result.seconds = m.world->time() - start_time;
+        hold();
         return fail(d.joint, "joint '" + d.joint + "' " + text);
       }
     }

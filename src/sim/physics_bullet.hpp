@@ -10,6 +10,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -53,6 +54,7 @@ struct PhysicsWorld::Impl {
   std::vector<PhysicsBody> bodies;
   std::map<std::string, int> by_name;
   long steps = 0;
+  std::function<void()> before_step;  ///< PhysicsWorld::setBeforeStep.
 
   /// The compound shape of `shapes` with the world's margin; children go to `body.children`.
   std::unique_ptr<btCompoundShape> makeCompound(const std::vector<CollisionShape>& shapes, PhysicsBody& body) const;

@@ -355,7 +355,10 @@ void PhysicsWorld::removeRigidBody(int body) {
 
 bool PhysicsWorld::active(int body) const { return impl_->body(body).active; }
 
+void PhysicsWorld::setBeforeStep(std::function<void()> hook) { impl_->before_step = std::move(hook); }
+
 void PhysicsWorld::step() {
+  if (impl_->before_step) impl_->before_step();
   const double dt = impl_->options.time_step;
   impl_->world->stepSimulation(dt, 1, dt);
   ++impl_->steps;

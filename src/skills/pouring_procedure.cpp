@@ -132,6 +132,9 @@ struct PouringProcedure::Impl {
   Situation now() const {
     Situation s = situation;
     s.joints = robot.jointPositions();
+    if (!last_trajectory.positions.empty() &&
+        (last_trajectory.positions.back() - s.joints).cwiseAbs().maxCoeff() <= parameters.snap_to_planned)
+      s.joints = last_trajectory.positions.back();
     s.gripper_opening = robot.gripperOpening();
     if (!robot.holding()) s.source_in_tool.reset();
     return s;
@@ -730,6 +733,9 @@ PouringProcedure::PouringProcedure(RobotInterface& robot, PlannerContext& contex
           "must be positive [s]");
   require(!parameters.grip_force || (std::isfinite(*parameters.grip_force) && *parameters.grip_force > 0.0),
           "parameters.grip_force", "must be a positive force [N] when set");
+  require(std::isfinite(parameters.snap_to_planned) && parameters.snap_to_planned >= 0.0 &&
+              parameters.snap_to_planned <= 0.01,
+          "parameters.snap_to_planned", "must lie in [0, 0.01] rad");
   requireValidSituation(situation, context.model());
   impl_ = std::make_unique<Impl>(robot, context, situation, std::move(request), std::move(parameters));
   impl_->build();

@@ -17,3 +17,8 @@ decant_test(sim_robot_test
 decant_test(sim_physics_test
   SOURCES physics_world_test.cpp physics_arm_test.cpp physics_container_test.cpp particle_material_test.cpp
   LIBS decant::sim decant::planners)
+
+# The physics simulator as a robot: the whole pouring procedure on it (about a minute of physics).
+decant_test(sim_physics_robot_test
+  SOURCES physics_robot_test.cpp
+  LIBS decant::sim decant::skills decant::planners)

@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -101,8 +102,13 @@ public:
   /// moves, with the joint named when a segment exceeds a velocity limit (findVelocityLimitViolation),
   /// with "trajectory does not start at the current state" when its first waypoint is more than
   /// 1e-3 rad from the joints, and during the motion when a joint at its effort limit lags its
-  /// reference by more than max_tracking_error ("joint 'J' cannot follow: ...").
-  TrackingResult track(const JointTrajectory& trajectory, double settle = 0.1);
+  /// reference by more than max_tracking_error ("joint 'J' cannot follow: ..."). `monitor`, when
+  /// given, runs after every step; a non-empty answer stops the motion there (the arm then holds
+  /// where it is) and becomes the reason.
+  TrackingResult track(const JointTrajectory& trajectory, double settle = 0.1,
+                       const std::function<std::string()>& monitor = {});
+  /// Holds the arm where it is now (reference = the measured joints, at rest).
+  void hold();
 
   /// World body id of a link's collider, or -1 for a link without collision shapes.
   int linkBody(const std::string& link) const;

@@ -21,6 +21,7 @@
 #include "decant/core/pose.hpp"
 #include "decant/model/shape.hpp"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -108,7 +109,10 @@ public:
   /// True while the body takes part in the simulation.
   bool active(int body) const;
 
-  /// Advances the world by one time step.
+  /// Runs `hook` at the start of every step() from now on (forces that act for one step, such as
+  /// a particle fill's cohesion); an empty function removes it.
+  void setBeforeStep(std::function<void()> hook);
+  /// Advances the world by one time step (after the before-step hook).
   void step();
   /// Advances by ceil(seconds / time_step) steps (none for seconds <= 0).
   void run(double seconds);

@@ -99,6 +99,13 @@ struct PouringParameters {
   /// Ours: a planned approach or lowering starts from the current joints when they are at most this
   /// far from its first waypoint (any joint) [rad]; farther off, the motion is planned afresh.
   double max_rebase_offset = 0.05;
+  /// Ours: a robot standing at most this far from where its last trajectory ended (any joint)
+  /// [rad] plans from that end. The planned state was checked clear of everything by the padded
+  /// planning world; the measured one differs by the drives' tracking error (a physical arm sags
+  /// by 1e-4 to 1e-3 rad under load), which can put a hand resting by the table inside the
+  /// padding and make the next plan's start "in collision". Within the executors' own start
+  /// tolerance (1e-3 rad), so the plan's first waypoint is still accepted.
+  double snap_to_planned = 1e-3;
 };
 
 /// True when `material` may jam in `source`'s opening: grains (not a liquid) with the opening
