@@ -50,6 +50,14 @@
 // skill-selection state per (container, material) carried over; each trial's simulator and planner
 // draws are the same in every episode, so an episode differs from the last only by what the robot
 // learnt; regressions (solved in episode e - 1, failed in e) are counted beside repairs.
+//
+// --sim physics (issue 20) runs the same scenes, the same truth and the same criterion in the
+// physics simulator (PhysicsRobot: the arm under its drives' limits, the grip by friction, the
+// material as particles; docs/physics_simulator.md) instead of the kinematic one. There the flow
+// constants of the truth play no part (the particles flow as they do); the truth's material,
+// fill, poses, scale bias and lag do. A scene the physics simulator cannot build (a spouted
+// source, a fill beyond what its particle lattice holds) is not run: it is counted in
+// `physics_unsupported` with why, and left out of the rate, which says over how many scenes it is.
 
 #include "bench_common.hpp"
 #include "benches.hpp"
@@ -66,6 +74,7 @@
 #include "decant/model/model_library.hpp"
 #include "decant/planners/planner_context.hpp"
 #include "decant/planners/regrasp_parameters.hpp"
+#include "decant/sim/physics_robot.hpp"
 #include "decant/sim/simulated_robot.hpp"
 #include "decant/sim/world_perturbation.hpp"
 #include "decant/skills/pouring_procedure.hpp"
@@ -230,34 +239,12 @@ std::vector<Scene> drawScenes(const ModelLibrary& library, SituationGenerator& g
   return scenes;
 }
 
-/// Runs one trial and judges it from the truth.
-Outcome runTrial(const Scene& sc, const std::shared_ptr<KinematicModel>& model, PlannerContext& context,
-                 ExperienceStore& store, SkillSelector& selector, std::uint64_t seed, PouringResult& result) {
-  SimulatedRobotOptions options;
-  options.seed = seed;
-  options.flow = sc.truth.flow;
-  options.scale_bias = sc.truth.scale_bias;
-  options.scale_lag = sc.truth.scale_lag;
-  options.held_mass_sensor = false;  // the shipped parallel grippers carry no fingertip sensors
-  SimulatedRobot robot(model, sc.truth.situation, sc.truth.material, sc.truth.fill, options);
-  PouringRequest request;
-  request.target_amount = sc.target;
-  request.max_flow_duration = kMaxFlowDuration;
-  request.material = sc.material;
-  request.known_fill = sc.fill;
-  request.spreading = sc.spreading;
-  request.store = &store;
-  request.selector = &selector;
-  request.seed = seed;
-  PouringParameters parameters;
-  const PerturbationParameters spreads;
-  parameters.flow.sensor_lag = spreads.scale_lag;  // the scale's datasheet lag, as a real robot knows it
-  // How far the told fill and material may be off, as the robot's error model knows it.
-  parameters.flow.onset.mass_uncertainty = spreads.fill;
-  parameters.flow.onset.friction_uncertainty = spreads.material;
-  PouringProcedure procedure(robot, context, sc.told, request, parameters);
-  result = procedure.run();
+/// Which simulator runs the trials.
+enum class SimKind { Kinematic, Physics };
 
+/// Judges a finished trial from the simulator's truth (either simulator).
+template <class Robot>
+Outcome judge(const Scene& sc, const Robot& robot, const PouringResult& result) {
   const SimulatedTruth truth = robot.truth();
   Outcome o;
   o.poured = result.flow.duration > 0.0;
@@ -287,6 +274,60 @@ Outcome runTrial(const Scene& sc, const std::shared_ptr<KinematicModel>& model, 
   else if (!returned) o.failure = "not_returned";
   else o.failure = "execution";
   return o;
+}
+
+/// Runs the procedure on `robot` with what the robot is told.
+PouringResult runProcedure(RobotInterface& robot, const Scene& sc, PlannerContext& context, ExperienceStore& store,
+                           SkillSelector& selector, std::uint64_t seed) {
+  PouringRequest request;
+  request.target_amount = sc.target;
+  request.max_flow_duration = kMaxFlowDuration;
+  request.material = sc.material;
+  request.known_fill = sc.fill;
+  request.spreading = sc.spreading;
+  request.store = &store;
+  request.selector = &selector;
+  request.seed = seed;
+  PouringParameters parameters;
+  const PerturbationParameters spreads;
+  parameters.flow.sensor_lag = spreads.scale_lag;  // the scale's datasheet lag, as a real robot knows it
+  // How far the told fill and material may be off, as the robot's error model knows it.
+  parameters.flow.onset.mass_uncertainty = spreads.fill;
+  parameters.flow.onset.friction_uncertainty = spreads.material;
+  PouringProcedure procedure(robot, context, sc.told, request, parameters);
+  return procedure.run();
+}
+
+/// Runs one trial in the chosen simulator and judges it from the truth; `unsupported` gets why
+/// the physics simulator could not build the scene (the trial then does not run).
+Outcome runTrial(const Scene& sc, const std::shared_ptr<KinematicModel>& model, PlannerContext& context,
+                 ExperienceStore& store, SkillSelector& selector, std::uint64_t seed, SimKind sim, PouringResult& result,
+                 std::string& unsupported) {
+  if (sim == SimKind::Physics) {
+    PhysicsRobotOptions options;
+    options.seed = seed;
+    options.scale_bias = sc.truth.scale_bias;
+    options.scale_lag = sc.truth.scale_lag;
+    options.held_mass_sensor = false;  // the shipped parallel grippers carry no fingertip sensors
+    std::unique_ptr<PhysicsRobot> robot;
+    try {
+      robot = std::make_unique<PhysicsRobot>(model, sc.truth.situation, sc.truth.material, sc.truth.fill, options);
+    } catch (const InvalidArgument& e) {
+      unsupported = e.what();
+      return Outcome{};
+    }
+    result = runProcedure(*robot, sc, context, store, selector, seed);
+    return judge(sc, *robot, result);
+  }
+  SimulatedRobotOptions options;
+  options.seed = seed;
+  options.flow = sc.truth.flow;
+  options.scale_bias = sc.truth.scale_bias;
+  options.scale_lag = sc.truth.scale_lag;
+  options.held_mass_sensor = false;  // the shipped parallel grippers carry no fingertip sensors
+  SimulatedRobot robot(model, sc.truth.situation, sc.truth.material, sc.truth.fill, options);
+  result = runProcedure(robot, sc, context, store, selector, seed);
+  return judge(sc, robot, result);
 }
 
 /// Mean of |x| over values.
@@ -331,6 +372,8 @@ CLI::App* addSuccessBench(CLI::App& bench, SuccessBenchSettings& settings) {
   success->add_option("--only", settings.only, "run trial I alone (the scenes are still drawn in full: the same scene)")
       ->type_name("I")->transform(cli::nonNegativeInteger());
   success->add_flag("--oracle", settings.oracle, "tell the robot the simulator's truth (poses, dimensions, fill, material)");
+  success->add_option("--sim", settings.sim, "the simulator: kinematic (default) or physics (Bullet, particles)")
+      ->type_name("NAME")->check(CLI::IsMember({"kinematic", "physics"}));
   success->add_flag("--quick", settings.quick, "a short run: " + std::to_string(kQuickTrials) + " trials");
   success->add_flag("--verbose", settings.verbose, "explain every failure");
   addJsonOption(*success, settings.json);
@@ -359,10 +402,28 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   const std::filesystem::path store_path = std::filesystem::temp_directory_path() /
                                            ("decant_bench_success_" + std::to_string(::getpid()) + ".sqlite");
   std::filesystem::remove(store_path);
+  const SimKind sim = settings.sim == "physics" ? SimKind::Physics : SimKind::Kinematic;
   std::vector<std::size_t> run;  // the scenes this invocation runs (all, or --only's)
-  for (std::size_t i = 0; i < scenes.size(); ++i)
-    if (only < 0 || static_cast<long>(i) == only) run.push_back(i);
-  if (run.empty()) throw InvalidArgument("--only", "names no trial (trials are 0 .. " + std::to_string(trials - 1) + ")");
+  std::vector<Json> unsupported;  // scenes the physics simulator cannot build
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    if (only >= 0 && static_cast<long>(i) != only) continue;
+    if (sim == SimKind::Physics) {
+      try {
+        PhysicsRobot probe(model, scenes[i].truth.situation, scenes[i].truth.material, scenes[i].truth.fill);
+      } catch (const InvalidArgument& e) {
+        Json u;
+        u.set("trial", static_cast<long>(i));
+        u.set("source", scenes[i].told.source.name);
+        u.setBool("feasible", scenes[i].feasible);
+        u.set("reason", std::string(e.what()));
+        unsupported.push_back(u);
+        continue;
+      }
+    }
+    run.push_back(i);
+  }
+  if (run.empty() && unsupported.empty())
+    throw InvalidArgument("--only", "names no trial (trials are 0 .. " + std::to_string(trials - 1) + ")");
   long infeasible = 0, feasible = 0;
   for (std::size_t i : run) (scenes[i].feasible ? feasible : infeasible) += 1;
 
@@ -391,7 +452,9 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
         const std::string key = sc.told.source.name + "/" + sc.material.name;
         if (!selectors.count(key)) selectors.emplace(key, SkillSelector::flowControl());
         PouringResult result;
-        const Outcome o = runTrial(sc, model, context, store, selectors.at(key), trial_seed, result);
+        std::string cannot;
+        const Outcome o = runTrial(sc, model, context, store, selectors.at(key), trial_seed, sim, result, cannot);
+        if (!cannot.empty()) throw Error("bench success: trial " + std::to_string(i) + " became unsupported: " + cannot);
         sim_seconds += result.duration;
         if (verbose && !o.success && sc.feasible) {
           std::cerr << "\nepisode " << e + 1 << " trial " << i << " " << key << " -> " << sc.told.receiver.name
@@ -484,6 +547,12 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   json.set("episodes", episodes);
   json.set("seed", static_cast<long long>(seed));
   json.setBool("oracle", settings.oracle);
+  json.set("sim", settings.sim);
+  if (sim == SimKind::Physics) {
+    json.set("particles_per_trial", static_cast<long>(ParticleOptions{}.count));
+    json.set("physics_unsupported", static_cast<long>(unsupported.size()));
+    json.set("physics_unsupported_scenes", unsupported);
+  }
   Json criterion;
   criterion.set("tolerance_g", 1e3 * kToleranceMass);
   criterion.set("tolerance_share", kToleranceShare);

@@ -119,6 +119,7 @@ struct SuccessBenchSettings {
   std::optional<std::uint64_t> only; ///< --only I: trial I alone.
   std::string models;                ///< --models DIR: the containers (empty: the shipped ones).
   bool oracle = false;               ///< --oracle: the robot is told the simulator's truth.
+  std::string sim = "kinematic";     ///< --sim kinematic|physics: which simulator runs the trials.
   bool quick = false;                ///< --quick.
   bool verbose = false;              ///< --verbose: explain every failure.
   std::string json;                  ///< --json FILE (empty: none).

@@ -50,6 +50,11 @@ if(DECANT_BUILD_BENCHMARKS)
     --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success.json --markdown ${CMAKE_CURRENT_BINARY_DIR}/bench_success.md)
   set_tests_properties(cli.bench_success_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"second_episode_recovery\"" TIMEOUT 600
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+  # The same benchmark in the physics simulator (issue 20): one trial, its JSON keys.
+  add_test(NAME cli.bench_success_physics_smoke COMMAND decant bench success --sim physics --trials 1 --episodes 1
+    --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success_physics.json)
+  set_tests_properties(cli.bench_success_physics_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"particles_per_trial\"" TIMEOUT 600
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
   # The honest success benchmark holds on any seed (issue 19 §5): three seeds of 30 trials whose
   # Wilson intervals overlap (success_seeds.py says why not the stricter rate-in-interval check),
   # no infeasible scene reported a success.
