@@ -122,14 +122,18 @@ struct PhysicsRobot::Impl {
       }
     }
     if (gripped && !releasing) {
+      // The grasped point (the tool origin at the grasp, fixed in the source) and the turn.
       const Pose now = toolPose().inverse() * world->bodyPose(source);
-      const double moved = (now.translation() - source_in_tool.translation()).norm();
-      if (!holding_now || moved > options.slip_distance) {
+      const Vec3 grasped_in_source = source_in_tool.inverse().translation();
+      const double slid = (now * grasped_in_source).norm();
+      const double turned = Eigen::AngleAxisd(source_in_tool.linear().transpose() * now.linear()).angle();
+      if (!holding_now || slid > options.slip_distance) {
         gripped = false;
         slipped = true;
         if (why.empty())
-          why = holding_now ? "source slipped from the grip: it moved " + std::to_string(moved) + " m in the hand"
-                            : "source slipped from the grip: the fingers lost it";
+          why = !holding_now ? "source slipped from the grip: the fingers lost it"
+                             : "source slipped from the grip: it slid " + std::to_string(slid) + " m and turned " +
+                                   std::to_string(turned) + " rad in the hand";
       }
     }
     // The scale: a first-order lag of the particles in the receiver, its bias and noise.

@@ -28,9 +28,10 @@
 //   ("collision", the pair named); the held source counts against the table only deeper than
 //   collision_depth (it is put down on it). Fingers on the source, the standing source on the
 //   table and particles never count.
-// - Slip: while held, the source moving more than slip_distance in the tool frame from where it
-//   was gripped, or the fingers losing it without being told to open, drops it ("source slipped
-//   from the grip"); truth().slipped is set.
+// - Slip: while held, the source sliding more than slip_distance at the fingers (the point between
+//   the pads at the grasp) from where it was gripped, or the fingers losing it without being told
+//   to open, drops it ("source slipped from the grip"); truth().slipped is set. It may turn about
+//   that point (a two-pad grip's torsional friction is small).
 // - Sensors: the receiver's scale reads the particles in its inner volume through a first-order
 //   lag (scale_lag), plus scale_bias and Gaussian noise (scale_noise); flowRate() is the
 //   reading's change over the last control period. heldMaterialMass() is the particles in the
@@ -68,10 +69,11 @@ struct PhysicsRobotOptions {
   double hold_force = 0.1;              ///< Each finger link pressing on the source with at least this [N] touches it (both: held).
   double collision_depth = 0.001;       ///< Contacts deeper than this count as collisions [m] (header comment).
   double touch_force = 1.0;             ///< Contacts pressing harder than this count as collisions too [N]: a driven arm does not sink into a table, it pushes on it.
-  /// The held source's frame moving this far in the tool frame counts as lost [m]: a few degrees of
-  /// turn in a two-pad grip (its torsional friction is small) move a cup's base by several mm
-  /// without the cup coming loose; 3 cm is half a small cup's height.
-  double slip_distance = 0.03;
+  /// The source sliding this far at the fingers (the point between the pads at the grasp, in the
+  /// tool frame) counts as lost [m]. A turn about that point does not move it and is not a loss:
+  /// a two-pad grip's torsional friction is small, and what a turned container does (spill, hit,
+  /// stand askew) the truth judges.
+  double slip_distance = 0.01;
   double flight_speed = 0.05;           ///< Particles outside both containers faster than this are in flight [m/s].
   double max_joint_step = 0.05;         ///< Pouring control: largest joint change per control period [rad] (as SimulatedRobotOptions).
   double scale_lag = 0.0;               ///< Time constant of the receiver scale's first-order lag [s].
