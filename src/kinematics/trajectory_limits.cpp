@@ -9,6 +9,13 @@
 
 namespace decant {
 
+namespace {
+
+/// Most pieces limitAccelerations cuts one segment into (ours: 400 rad of joint travel at 0.05 rad).
+constexpr long kMaxPiecesPerSegment = 8000;
+
+}  // namespace
+
 std::string VelocityLimitViolation::message() const {
   char text[256];
   const char* unit = prismatic ? "m/s" : "rad/s";
@@ -54,7 +61,10 @@ JointTrajectory limitAccelerations(const JointTrajectory& trajectory, const Eige
   if (openings) out.gripper_openings.push_back(trajectory.gripper_openings.front());
   for (std::size_t k = 0; k + 1 < trajectory.size(); ++k) {
     const Eigen::VectorXd delta = trajectory.positions[k + 1] - trajectory.positions[k];
-    const long parts = std::max(1L, static_cast<long>(std::ceil(delta.cwiseAbs().maxCoeff() / max_step - 1e-9)));
+    // At most kMaxPiecesPerSegment pieces: a segment longer than that many steps ramps over
+    // longer pieces (and stays within the limits, only slower), and no input grows unbounded.
+    const double wanted = std::ceil(delta.cwiseAbs().maxCoeff() / max_step - 1e-9);
+    const long parts = std::clamp(static_cast<long>(std::min(wanted, 1e9)), 1L, kMaxPiecesPerSegment);
     const double dt = (trajectory.times[k + 1] - trajectory.times[k]) / static_cast<double>(parts);
     for (long p = 1; p <= parts; ++p) {
       const double s = static_cast<double>(p) / static_cast<double>(parts);

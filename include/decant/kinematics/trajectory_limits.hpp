@@ -34,14 +34,14 @@ std::optional<VelocityLimitViolation> findVelocityLimitViolation(const Kinematic
 
 /// Stretches a timed trajectory so that no arm joint accelerates faster than its limit, from rest
 /// at the start to rest at the end: each segment is cut into pieces of at most `max_step` [rad or
-/// m] on every joint (so speed can ramp within a long segment), and pieces are slowed until every
-/// joint's change of velocity across each waypoint, divided by the mean duration of the pieces on
-/// either side, is within `max_acceleration` (per arm joint, > 0; from rest before the first piece
-/// and to rest after the last). Times only grow, so every rule the input was timed by (velocity
-/// limits, tool speed, shortest segment) still holds. Gripper openings are interpolated onto the
-/// new waypoints; max_step = infinity keeps the input's waypoints. Throws InvalidArgument naming
-/// the argument for an invalid trajectory, a wrong-sized or non-positive max_acceleration, or
-/// max_step <= 0 or NaN.
+/// m] on every joint (so speed can ramp within a long segment; at most 8000 pieces a segment), and
+/// pieces are slowed until every joint's change of velocity across each waypoint, divided by the
+/// mean duration of the pieces on either side, is within `max_acceleration` (per arm joint, > 0;
+/// from rest before the first piece and to rest after the last). Times only grow, so every rule
+/// the input was timed by (velocity limits, tool speed, shortest segment) still holds. Gripper
+/// openings are interpolated onto the new waypoints; max_step = infinity keeps the input's
+/// waypoints. Throws InvalidArgument naming the argument for an invalid trajectory, a wrong-sized
+/// or non-positive max_acceleration, or max_step <= 0 or NaN.
 JointTrajectory limitAccelerations(const JointTrajectory& trajectory, const Eigen::VectorXd& max_acceleration,
                                    double max_step = 0.02);
 
