@@ -13,6 +13,7 @@ add_library(decant_bench STATIC
   bench_success.cpp
   success_scenes.cpp
   bench_flow.cpp
+  bench_flow_cross_check.cpp
   bench_service.cpp
   bench_hostile.cpp
   service_bench_common.cpp

@@ -204,11 +204,20 @@ CLI::App* addFlowBench(CLI::App& bench, FlowBenchSettings& settings) {
       "flow", "flow control in simulation: shaking skills, skill selection, phi learning, accuracy");
   addRobotOption(*flow, settings.robot, "a shipped robot; its default scene's receiver is poured into");
   flow->add_flag("--quick", settings.quick, "a short run: one run per measure, fewer cases and materials");
+  flow->add_flag("--cross-check", settings.cross_check,
+                 "instead: every source and material tilted with particles in the physics simulator against the "
+                 "analytic flow model, before and after a calibration fitted on half the sources");
+  addCrossCheckOptions(*flow, settings.rig);
   addJsonOption(*flow, settings.json);
   return flow;
 }
 
 int runFlowBench(const FlowBenchSettings& settings, std::ostream& out) {
+  if (settings.cross_check) {
+    FlowBenchSettings cross = settings;
+    cross.rig.quick = settings.quick;
+    return runFlowCrossCheck(cross, out);
+  }
   const bool quick = settings.quick;
   const std::string robot_name = settings.robot;
   const ModelLibrary library;

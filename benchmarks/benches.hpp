@@ -8,6 +8,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -130,16 +131,44 @@ CLI::App* addSuccessBench(CLI::App& bench, SuccessBenchSettings& settings);
 /// `decant bench success`: the whole pouring procedure on random simulated scenes (seed 001 Table 3).
 int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out);
 
+/// Settings of the flow cross-check's tilting runs (`bench flow --cross-check`, `models calibrate-flow`).
+struct CrossCheckSettings {
+  std::vector<double> speeds_deg = {20.0, 40.0}; ///< --speeds: the rig's angular speeds [deg/s].
+  int particles = 600;               ///< --particles N per run (the physics robot's default).
+  int jobs = 2;                      ///< --jobs N: runs in parallel (each on one thread; the results do not depend on it).
+  std::string dir;                   ///< --dir DIR: the models directory (empty: the shipped models).
+  bool quick = false;                ///< --quick: two containers, rice and water, one speed, 150 particles.
+};
+
+/// Adds the cross-check's run options (--speeds, --particles, --jobs, --dir) to `command`.
+void addCrossCheckOptions(CLI::App& command, CrossCheckSettings& settings);
+
 /// Options of `decant bench flow`.
 struct FlowBenchSettings {
   std::string robot = "iiwa14";      ///< --robot NAME.
   bool quick = false;                ///< --quick.
+  bool cross_check = false;          ///< --cross-check: the particle runs against the analytic model instead.
+  CrossCheckSettings rig;            ///< The cross-check's runs.
   std::string json;                  ///< --json FILE (empty: none).
 };
 /// Adds `flow` to `decant bench`, its options bound to `settings`; returns the subcommand.
 CLI::App* addFlowBench(CLI::App& bench, FlowBenchSettings& settings);
 /// `decant bench flow`: shaking skills (seed 001 Table 2), skill selection, phi learning and accuracy in simulation.
 int runFlowBench(const FlowBenchSettings& settings, std::ostream& out);
+
+/// `decant bench flow --cross-check`: every shipped source and material tilted in the physics
+/// simulator against the analytic flow model, before and after a calibration fitted on half the
+/// containers, reported on the other half (benchmarks/bench_flow_cross_check.cpp).
+int runFlowCrossCheck(const FlowBenchSettings& settings, std::ostream& out);
+
+/// Options of `decant models calibrate-flow`.
+struct CalibrateFlowSettings {
+  CrossCheckSettings rig;            ///< The particle runs (over every supported source).
+  bool write = false;                ///< --write: write the fits into DIR/materials/NAME.yaml (else print them).
+};
+/// `decant models calibrate-flow`: fits every solid material's flow constants to its particle runs
+/// on every supported source and writes them to the material YAMLs.
+int runCalibrateFlow(const CalibrateFlowSettings& settings, std::ostream& out);
 
 /// Options of `decant bench service`.
 struct ServiceBenchSettings {

@@ -34,14 +34,15 @@ constexpr int kExitModelError = 3;
 // ---------------------------------------------------------------------------------------------
 // `decant models`.
 
-/// Options of `decant models list|check|generate`.
+/// Options of `decant models list|check|generate|calibrate-flow`.
 struct ModelsSettings {
-  std::string action;  ///< list, check or generate (the subcommand given).
+  std::string action;  ///< list, check, generate or calibrate-flow (the subcommand given).
   std::string dir;     ///< --dir DIR (empty: $DECANT_MODEL_DIR, else the shipped models).
   std::string family;  ///< generate --family NAME (a family or "all").
   std::uint64_t seed = 0;  ///< generate --seed S.
   long long count = 0;     ///< generate --count N.
   std::string out;         ///< generate --out DIR.
+  decant::bench::CalibrateFlowSettings calibrate;  ///< calibrate-flow's options.
 };
 
 /// "cup, mug, ..., plate or all": what --family accepts.
@@ -96,7 +97,7 @@ void addGenerateCommand(CLI::App& models, ModelsSettings& settings) {
   command->parse_complete_callback([&settings] { settings.action = "generate"; });
 }
 
-/// Adds `decant models list|check|generate` to `app`, their options bound to `settings`; returns `models`.
+/// Adds `decant models list|check|generate|calibrate-flow` to `app`, their options bound to `settings`; returns `models`.
 CLI::App* addModelsCommand(CLI::App& app, ModelsSettings& settings) {
   CLI::App* models = app.add_subcommand("models", "the model files: robots, containers, materials and scenes");
   models->require_subcommand(0, 1);  // none: refused with the subcommands named
@@ -109,6 +110,14 @@ CLI::App* addModelsCommand(CLI::App& app, ModelsSettings& settings) {
   action("list", "list the robots, containers, materials and scenes");
   action("check", "load and validate every model; exit 3 on the first bad one");
   addGenerateCommand(*models, settings);
+  CLI::App* calibrate = models->add_subcommand(
+      "calibrate-flow",
+      "fit every solid material's flow constants to tilting runs of its particles in the physics simulator "
+      "(every source, docs/physics_simulator.md); --write puts them in DIR/materials/NAME.yaml");
+  decant::bench::addCrossCheckOptions(*calibrate, settings.calibrate.rig);
+  calibrate->add_flag("--write", settings.calibrate.write, "write the fitted constants into the material files");
+  calibrate->add_flag("--quick", settings.calibrate.rig.quick, "a short run: two sources, rice and water, one speed, 150 particles");
+  calibrate->parse_complete_callback([&settings] { settings.action = "calibrate-flow"; });
   return models;
 }
 
@@ -136,10 +145,11 @@ int runGenerate(const ModelsSettings& settings) {
   return 0;
 }
 
-/// Lists the models, loads and validates every one (ModelError, exit 3, on the first bad one), or
-/// generates containers.
+/// Lists the models, loads and validates every one (ModelError, exit 3, on the first bad one),
+/// generates containers or calibrates the materials' flow constants.
 int runModels(const ModelsSettings& settings) {
   if (settings.action == "generate") return runGenerate(settings);
+  if (settings.action == "calibrate-flow") return decant::bench::runCalibrateFlow(settings.calibrate, std::cout);
   const decant::ModelLibrary library(settings.dir);
   if (settings.action == "list") {
     std::cout << "models directory: " << library.directory() << '\n';

@@ -17,7 +17,9 @@ decant_layer(sim
     particle_material.cpp
     particle_set.cpp
     physics_robot.cpp
-  PUBLIC_DEPS decant::skills decant::tactile decant::collision decant::kinematics decant::model decant::core Eigen3::Eigen
+    tilt_run.cpp
+    flow_calibration_fit.cpp
+  PUBLIC_DEPS decant::skills decant::learners decant::tactile decant::collision decant::kinematics decant::model decant::core Eigen3::Eigen
   PRIVATE_DEPS BulletDynamics-float64 BulletCollision-float64 LinearMath-float64)
 # Bullet in double precision stays private (as in the validation layer).
 target_include_directories(decant_sim SYSTEM PRIVATE ${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR})

@@ -120,10 +120,16 @@ FlowModel::FlowModel(const ContainerModel& container, const MaterialModel& mater
     require(std::isfinite(material_.friction) && material_.friction >= 0.0, "material",
             "'" + material_.name + "' needs a finite, non-negative friction coefficient");
     // The static angle of repose from Coulomb friction: a grain on the surface slides once the
-    // slope's tangent exceeds the friction coefficient, tan(alpha_s) = mu (docs/flow_model.md).
-    static_repose_ = std::atan(material_.friction);
-    dynamic_repose_ = std::max(0.0, static_repose_ - parameters_.repose_drop);
+    // slope's tangent exceeds the friction coefficient, tan(alpha_s) = mu (docs/flow_model.md),
+    // unless the material carries a fitted angle.
+    const FlowCalibration& fit = material_.flow_calibration;
+    const bool calibrated = parameters_.use_calibration;
+    static_repose_ = calibrated ? staticReposeAngle(material_) : std::atan(material_.friction);
+    const double drop = calibrated && fit.repose_drop ? *fit.repose_drop : parameters_.repose_drop;
+    dynamic_repose_ = std::max(0.0, static_repose_ - drop);
   }
+  if (parameters_.use_calibration && material_.flow_calibration.discharge_scale)
+    discharge_scale_ = *material_.flow_calibration.discharge_scale;
   require(hasInnerGeometry(container_.inner), "container",
           "'" + container_.name + "' has no inner geometry (radius or footprint, and height)");
   require(!container_.mouth.empty(), "container", "'" + container_.name + "' has no mouth");
@@ -177,7 +183,7 @@ double FlowModel::beverlooRate() const {
   if (material_.kind == MaterialKind::Liquid) return 0.0;
   const double d = material_.grain_diameter, opening = container_.inner.mouth_opening;
   if (opening <= d) return 0.0;  // grains larger than the opening cannot pass
-  const double scale = parameters_.beverloo_c * material_.bulk_density * std::sqrt(kGravity);
+  const double scale = discharge_scale_ * parameters_.beverloo_c * material_.bulk_density * std::sqrt(kGravity);
   const double effective = opening - parameters_.beverloo_k * d;
   // REFERENCE §5 (Beverloo): W = C rho_b sqrt(g) (D - k d)^(5/2); below D - k d = d the grains
   // pass one or two at a time, a trickle of the rate at D - k d = d (ours).
@@ -228,7 +234,8 @@ double FlowModel::dischargeRate(double head) const {
   const FlowModelParameters& p = parameters_;
   const double width = volume_->lipWidth(head, surface_rotation_);
   // REFERENCE §5 (weir): q = (2/3) C_d b sqrt(2 g) h^(3/2) [m^3/s].
-  const double weir = 2.0 / 3.0 * p.weir_discharge * width * std::sqrt(2.0 * kGravity) * std::pow(head, 1.5);
+  const double weir =
+      discharge_scale_ * 2.0 / 3.0 * p.weir_discharge * width * std::sqrt(2.0 * kGravity) * std::pow(head, 1.5);
   if (material_.kind == MaterialKind::Liquid) {
     const double slow = material_.viscosity > p.viscous_reference
                             ? std::pow(p.viscous_reference / material_.viscosity, p.viscous_exponent)

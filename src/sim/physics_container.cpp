@@ -474,6 +474,7 @@ int addContainerBody(PhysicsWorld& world, const std::string& name, const Contain
                      ContainerBodyKind kind, const PhysicsContainerOptions& options) {
   const std::vector<CollisionShape> shapes = containerShellShapes(container, options);
   if (kind == ContainerBodyKind::Static) return world.addStaticBody(name, shapes, pose, options.surface);
+  if (kind == ContainerBodyKind::Kinematic) return world.addKinematicBody(name, shapes, pose, options.surface);
   requirePositive(container.empty_mass, "container.empty_mass");
   return world.addRigidBody(name, shapes, pose, container.empty_mass, options.surface);
 }

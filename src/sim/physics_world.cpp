@@ -119,6 +119,21 @@ void requireShapes(const std::vector<CollisionShape>& shapes, const std::string&
   for (const CollisionShape& s : shapes) requireCollidableShape(s, "body '" + name + "'", "shapes");
 }
 
+/// A body of `kind` with the compound of `shapes`, its arguments checked (addStaticBody's errors).
+PhysicsBody checkedCompoundBody(const PhysicsWorld::Impl& impl, const std::string& name,
+                                const std::vector<CollisionShape>& shapes, const Pose& pose,
+                                const SurfaceProperties& surface, PhysicsBodyKind kind) {
+  requireFreeBodyName(impl, name);
+  requireShapes(shapes, name);
+  requireCollidablePose(pose, "pose");
+  requireSurface(surface);
+  PhysicsBody body;
+  body.name = name;
+  body.kind = kind;
+  body.shape = impl.makeCompound(shapes, body);
+  return body;
+}
+
 }  // namespace
 
 std::unique_ptr<btCompoundShape> PhysicsWorld::Impl::makeCompound(const std::vector<CollisionShape>& shapes,
@@ -188,14 +203,7 @@ PhysicsWorld::~PhysicsWorld() {
 
 int PhysicsWorld::addStaticBody(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose,
                                 const SurfaceProperties& surface) {
-  requireFreeBodyName(*impl_, name);
-  requireShapes(shapes, name);
-  requireCollidablePose(pose, "pose");
-  requireSurface(surface);
-  PhysicsBody body;
-  body.name = name;
-  body.kind = PhysicsBodyKind::Static;
-  body.shape = impl_->makeCompound(shapes, body);
+  PhysicsBody body = checkedCompoundBody(*impl_, name, shapes, pose, surface, PhysicsBodyKind::Static);
   body.owned_object = std::make_unique<btCollisionObject>();
   body.owned_object->setCollisionShape(body.shape.get());
   body.owned_object->setWorldTransform(toBulletTransform(pose));
@@ -272,6 +280,34 @@ int PhysicsWorld::addRigidBody(const std::string& name, const std::vector<Collis
   body.owned_object = std::move(rigid);
   impl_->world->addRigidBody(btRigidBody::upcast(body.object));
   return impl_->registerBody(std::move(body));
+}
+
+int PhysicsWorld::addKinematicBody(const std::string& name, const std::vector<CollisionShape>& shapes,
+                                   const Pose& pose, const SurfaceProperties& surface) {
+  PhysicsBody body = checkedCompoundBody(*impl_, name, shapes, pose, surface, PhysicsBodyKind::Kinematic);
+  // Mass 0 and no motion state: Bullet takes the velocity of each step from the transform
+  // moveKinematicBody set against the last one (btRigidBody::saveKinematicState).
+  btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, body.shape.get(), btVector3(0, 0, 0));
+  info.m_startWorldTransform = toBulletTransform(pose);
+  info.m_friction = surface.friction;
+  info.m_rollingFriction = surface.rolling_friction;
+  info.m_spinningFriction = surface.spinning_friction;
+  info.m_restitution = surface.restitution;
+  auto rigid = std::make_unique<btRigidBody>(info);
+  rigid->setCollisionFlags(rigid->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+  rigid->setActivationState(DISABLE_DEACTIVATION);
+  body.object = rigid.get();
+  body.owned_object = std::move(rigid);
+  impl_->world->addRigidBody(btRigidBody::upcast(body.object));
+  return impl_->registerBody(std::move(body));
+}
+
+void PhysicsWorld::moveKinematicBody(int body, const Pose& pose) {
+  PhysicsBody& b = impl_->body(body);
+  auto* rigid = btRigidBody::upcast(b.object);
+  require(b.kind == PhysicsBodyKind::Kinematic && rigid, "body", "'" + b.name + "' is not a kinematic body");
+  requireCollidablePose(pose, "pose");
+  rigid->setWorldTransform(toBulletTransform(pose));
 }
 
 int PhysicsWorld::bodyCount() const { return static_cast<int>(impl_->bodies.size()); }

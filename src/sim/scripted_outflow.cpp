@@ -17,7 +17,7 @@ GranularMaterial GranularMaterial::fromModel(const MaterialModel& material) {
   require(material.kind != MaterialKind::Liquid, "material",
           "'" + material.name + "' is a liquid; the scripted outflow pours granular material only");
   // The flow model's static angle of repose: tan(alpha_s) = mu (docs/flow_model.md).
-  return {material.name, material.bulk_density, material.grain_diameter, std::atan(material.friction)};
+  return {material.name, material.bulk_density, material.grain_diameter, staticReposeAngle(material)};
 }
 
 GranularMaterial GranularMaterial::redBeans() { return {"red_beans", 780.0, 6e-3, deg2rad(25.0)}; }

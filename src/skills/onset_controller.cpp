@@ -42,8 +42,8 @@ OnsetController::OnsetController(const ContainerModel& source, const MaterialMod
   if (parameters.use_repose && material.kind != MaterialKind::Liquid) {
     require(std::isfinite(material.friction) && material.friction >= 0.0, "material",
             "friction must be finite and non-negative");
-    repose_ = std::atan(material.friction);  // tan(alpha_s) = mu: where a grain on the surface slides
-    low_repose_ = std::atan(material.friction * (1.0 - parameters.friction_uncertainty));
+    repose_ = staticReposeAngle(material);  // tan(alpha_s) = mu unless calibrated (model/material_model.hpp)
+    low_repose_ = std::atan(std::tan(repose_) * (1.0 - parameters.friction_uncertainty));
   }
   axis_ = tippingFrame(edge_in_source).linear().col(0).normalized();
 }

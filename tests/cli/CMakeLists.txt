@@ -12,6 +12,11 @@ add_test(NAME cli.models_generate COMMAND ${CMAKE_COMMAND} -DDECANT=$<TARGET_FIL
   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/models_generate -DDOCS=${PROJECT_SOURCE_DIR}/docs/model_formats.md
   -P ${CMAKE_CURRENT_SOURCE_DIR}/models_generate.cmake)
 set_tests_properties(cli.models_generate PROPERTIES PASS_REGULAR_EXPRESSION "models_generate: ok" TIMEOUT 120)
+# Issue 20: the flow calibration writes its block into a copy of the material files.
+add_test(NAME cli.models_calibrate_flow COMMAND ${CMAKE_COMMAND} -DDECANT=$<TARGET_FILE:decant>
+  -DMODELS=${DECANT_SOURCE_MODEL_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/models_calibrate_flow
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/models_calibrate_flow.cmake)
+set_tests_properties(cli.models_calibrate_flow PROPERTIES PASS_REGULAR_EXPRESSION "models_calibrate_flow: ok" TIMEOUT 600)
 if(DECANT_BUILD_BENCHMARKS)
   add_test(NAME cli.bench_unknown_option COMMAND decant bench ik --frobnicate)
   set_tests_properties(cli.bench_unknown_option PROPERTIES WILL_FAIL TRUE)
@@ -54,6 +59,12 @@ if(DECANT_BUILD_BENCHMARKS)
   add_test(NAME cli.bench_success_physics_smoke COMMAND decant bench success --sim physics --trials 1 --episodes 1
     --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success_physics.json)
   set_tests_properties(cli.bench_success_physics_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"particles_per_trial\"" TIMEOUT 600
+    ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
+  # The flow cross-check (issue 20) on two sources: its JSON's held-out comparisons.
+  add_test(NAME cli.bench_flow_cross_check_smoke COMMAND decant bench flow --cross-check --quick
+    --json ${CMAKE_CURRENT_BINARY_DIR}/bench_flow_cross_check.json)
+  set_tests_properties(cli.bench_flow_cross_check_smoke PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"held_out\": \\[\\{\"container\": \"mug\"" TIMEOUT 600
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
   # The honest success benchmark holds on any seed (issue 19 §5): three seeds of 30 trials whose
   # Wilson intervals overlap (success_seeds.py says why not the stricter rate-in-interval check),

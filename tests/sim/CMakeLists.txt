@@ -16,6 +16,7 @@ decant_test(sim_robot_test
 # The physics world on Bullet dynamics (issue 20).
 decant_test(sim_physics_test
   SOURCES physics_world_test.cpp physics_arm_test.cpp physics_container_test.cpp particle_material_test.cpp
+    tilt_run_test.cpp flow_calibration_fit_test.cpp
   LIBS decant::sim decant::planners)
 
 # The physics simulator as a robot: the whole pouring procedure on it (about a minute of physics).

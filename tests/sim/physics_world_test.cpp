@@ -51,6 +51,35 @@ TEST(PhysicsWorld, AnOffCentreBodyKeepsItsOwnFrameWhileItsCentreOfMassMoves) {
   EXPECT_EQ(world.linearVelocity(body).norm(), 0.0);
 }
 
+TEST(PhysicsWorld, AKinematicBodyMovesWhereItIsToldAndPushesWhatItMeets) {
+  PhysicsWorld world;
+  addTable(world);
+  // A paddle 5 mm above the table top, moved along +x at 0.2 m/s into a resting box.
+  const int paddle = world.addKinematicBody("paddle", {{"p", Shape::box(0.01, 0.2, 0.05), Pose::Identity()}},
+                                            Pose(Eigen::Translation3d(-0.1, 0.0, 0.73)));
+  const int box = world.addRigidBody("box", {{"b", Shape::box(0.04, 0.04, 0.04), Pose::Identity()}},
+                                     Pose(Eigen::Translation3d(0.0, 0.0, 0.72)), 0.2);
+  EXPECT_EQ(world.bodyKind(paddle), PhysicsBodyKind::Kinematic);
+  EXPECT_EQ(world.mass(paddle), 0.0);
+  world.run(0.3);  // the box settles
+  const double dt = world.options().time_step;
+  for (int k = 1; k <= 500; ++k) {  // 1 s
+    world.moveKinematicBody(paddle, Pose(Eigen::Translation3d(-0.1 + 0.2 * k * dt, 0.0, 0.73)));
+    world.step();
+  }
+  // The paddle is exactly where it was told, moving at the commanded speed; the box went ahead of it.
+  EXPECT_NEAR(world.bodyPose(paddle).translation().x(), 0.1, 1e-12);
+  EXPECT_NEAR(world.linearVelocity(paddle).x(), 0.2, 1e-6);
+  EXPECT_GT(world.bodyPose(box).translation().x(), 0.1 + 0.005 + 0.02 - 0.003);
+  EXPECT_NEAR(world.bodyPose(box).translation().y(), 0.0, 0.01);
+  // Only kinematic bodies take a prescribed pose; a rigid body is not one.
+  EXPECT_THROW(world.moveKinematicBody(box, Pose::Identity()), InvalidArgument);
+  Pose bad = Pose::Identity();
+  bad.translation().x() = std::nan("");
+  EXPECT_THROW(world.moveKinematicBody(paddle, bad), InvalidArgument);
+  EXPECT_THROW(world.setBodyPose(paddle, Pose::Identity()), InvalidArgument);
+}
+
 TEST(PhysicsWorld, TheSameBodiesStepTheSameWay) {
   const auto run = [] {
     PhysicsWorld world;

@@ -51,6 +51,7 @@ struct FlowModelParameters {
   double amount_noise = 0.0005;       ///< Ours: std of the observed poured amount [kg].
   double flow_noise = 0.002;          ///< Ours: std of the observed flow rate [kg/s].
   int volume_cells = 32;              ///< Footprint grid of the volume integrals.
+  bool use_calibration = true;        ///< Apply the material's flow_calibration (false: the uncalibrated model, as `bench flow --cross-check` reports before the fit).
 };
 
 /// What the robot feeds the model each step.
@@ -93,9 +94,11 @@ public:
   /// Beverloo's mean discharge speed of a solid through this opening [m/s]: W / (rho_b pi D_eff^2 / 4)
   /// = (4 C / pi) sqrt(g D_eff), D_eff = max(D - k d, d); infinite for liquids (no cap).
   double dischargeSpeed() const;
-  /// The static angle of repose atan(friction) of a granular or powder material [rad]; 0 for liquids.
+  /// The static angle of repose of a granular or powder material [rad] (staticReposeAngle, or
+  /// atan(friction) without calibration); 0 for liquids.
   double staticRepose() const;
-  /// The dynamic angle of repose, max(0, static - repose_drop) [rad]; 0 for liquids.
+  /// The dynamic angle of repose, max(0, static - repose_drop) [rad] (the material's calibrated
+  /// repose_drop where set); 0 for liquids.
   double dynamicRepose() const;
   /// The free surface's inclination to the horizontal at the last step [rad], about the tipping
   /// axis, in the sense that holds material back from the lip: min(static or, while flowing,
@@ -152,6 +155,7 @@ private:
   double static_repose_ = 0.0, dynamic_repose_ = 0.0;
   // Constants of the container and material.
   double ratio_ = 0.0;      // D / d (infinite for liquids)
+  double discharge_scale_ = 1.0;  // the material's calibrated factor on the discharge laws
   double best_angle_ = 0.0, selectivity_ = 1.0;
   // The level of the held volume at rotation_ (warm start and centre-of-mass cache).
   mutable double level_ = 0.0;

@@ -62,7 +62,8 @@ struct PhysicsContainerOptions {
 /// How a container body moves in the physics world.
 enum class ContainerBodyKind {
   Dynamic,  ///< A rigid body of the container's empty_mass (a source held or standing).
-  Static    ///< Immovable (a receiver on the table).
+  Static,   ///< Immovable (a receiver on the table).
+  Kinematic ///< Moved along a prescribed path (PhysicsWorld::moveKinematicBody: a tilting rig).
 };
 
 /// A spout's reach [m]: how much farther the mouth's farthest point lies (horizontally) outside
@@ -84,7 +85,7 @@ std::vector<CollisionShape> containerShellShapes(const ContainerModel& container
 
 /// Adds the container's shell to `world` at `pose` (the container frame's world pose) as a rigid
 /// body of its empty_mass or as a static body; returns the body id. Throws as
-/// containerShellShapes and PhysicsWorld::addRigidBody / addStaticBody.
+/// containerShellShapes and PhysicsWorld::addRigidBody / addStaticBody / addKinematicBody.
 int addContainerBody(PhysicsWorld& world, const std::string& name, const ContainerModel& container, const Pose& pose,
                      ContainerBodyKind kind = ContainerBodyKind::Dynamic,
                      const PhysicsContainerOptions& options = {});

@@ -46,7 +46,12 @@ struct SurfaceProperties {
 };
 
 /// What a body is.
-enum class PhysicsBodyKind { Static, Rigid, Link };
+enum class PhysicsBodyKind {
+  Static,     ///< Immovable.
+  Rigid,      ///< Dynamic, moved by forces and contacts.
+  Link,       ///< A link of a PhysicsArm's multibody.
+  Kinematic   ///< Moved along a prescribed path (moveKinematicBody); pushes the others, is never pushed.
+};
 
 /// One contact between two bodies after a step.
 struct PhysicsContact {
@@ -78,6 +83,16 @@ public:
   int addRigidBody(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose,
                    double mass, const SurfaceProperties& surface = {});
 
+  /// Adds a body of `shapes` that moves only where it is told (moveKinematicBody): infinite mass,
+  /// pushing what it meets with the velocity of its prescribed motion (a container tilted by a
+  /// test rig). Throws as addStaticBody.
+  int addKinematicBody(const std::string& name, const std::vector<CollisionShape>& shapes, const Pose& pose,
+                       const SurfaceProperties& surface = {});
+  /// Sets where a kinematic body's frame is at the end of the next step; during that step it moves
+  /// there at constant linear and angular velocity (Bullet's kinematic state). Throws
+  /// InvalidArgument("body") unless kinematic, ("pose") for a non-finite pose.
+  void moveKinematicBody(int body, const Pose& pose);
+
   /// Number of bodies (ids run from 0).
   int bodyCount() const;
   /// Id of the body with this name or -1.
@@ -88,7 +103,8 @@ public:
   PhysicsBodyKind bodyKind(int body) const;
   /// World pose of the body's frame (the frame its shapes were given in).
   Pose bodyPose(int body) const;
-  /// Linear velocity of the body frame's origin [m/s]; zero for static bodies.
+  /// Linear velocity of the body frame's origin [m/s]; zero for static bodies (a kinematic body's
+  /// over its last step).
   Vec3 linearVelocity(int body) const;
   /// Angular velocity [rad/s]; zero for static bodies.
   Vec3 angularVelocity(int body) const;

@@ -23,8 +23,9 @@ struct GranularMaterial {
   double repose = 0.55;
 
   /// A shipped material (models/materials/NAME.yaml, loaded through ModelLibrary): its name, bulk
-  /// density and grain diameter, and the static angle of repose the flow model derives from its
-  /// friction, atan(friction) (docs/flow_model.md). Throws InvalidArgument for a liquid.
+  /// density and grain diameter, and the static angle of repose the flow model uses
+  /// (staticReposeAngle: atan(friction) unless calibrated, docs/flow_model.md). Throws
+  /// InvalidArgument for a liquid.
   static GranularMaterial fromModel(const MaterialModel& material);
   /// Red beans (seed 000 Table 4.1), which no file under models/ describes: ~780 kg/m^3, 6 mm
   /// grains, repose ~25 deg.

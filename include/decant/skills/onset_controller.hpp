@@ -47,7 +47,7 @@ struct OnsetParameters {
   double command_delay = 0.02;      ///< From the stop decision to the back-rotation command [s] (one control step).
   double back_rotation_share = 0.1; ///< Share of the current flow that continues on average while turning back to the onset tilt (measured in the simulator: the flow stops within a few control steps; a weir flow over a linearly falling head would give 0.4).
   double tolerance = 1e-3;          ///< Bisection tolerance of the onset tilt [rad].
-  bool use_repose = true;           ///< Granular and powder surfaces stand at the static angle of repose atan(friction) (false: horizontal, as a liquid).
+  bool use_repose = true;           ///< Granular and powder surfaces stand at the static angle of repose staticReposeAngle (atan(friction) unless calibrated; false: horizontal, as a liquid).
   double refresh_period = 0.2;      ///< While pouring, the onset is re-predicted for the mass left this often [s].
   /// How far the held mass may exceed the estimate, as a share of it (0: the estimate is exact). A
   /// fuller source flows earlier: the slow band starts at the onset for (1 + this) x the estimate.
@@ -93,8 +93,8 @@ public:
   const OnsetParameters& parameters() const noexcept { return parameters_; }
   /// The inner geometry used.
   const InnerVolume& volume() const noexcept { return *volume_; }
-  /// The static angle of repose assumed for the material: atan(friction) for granular and powder
-  /// materials (with use_repose), else 0 [rad].
+  /// The static angle of repose assumed for the material: staticReposeAngle (atan(friction) unless
+  /// calibrated) for granular and powder materials (with use_repose), else 0 [rad].
   double reposeAngle() const noexcept { return repose_; }
 
 private:
