@@ -372,8 +372,10 @@ CLI::App* addSuccessBench(CLI::App& bench, SuccessBenchSettings& settings) {
   success->add_option("--only", settings.only, "run trial I alone (the scenes are still drawn in full: the same scene)")
       ->type_name("I")->transform(cli::nonNegativeInteger());
   success->add_flag("--oracle", settings.oracle, "tell the robot the simulator's truth (poses, dimensions, fill, material)");
-  success->add_option("--sim", settings.sim, "the simulator: kinematic (default) or physics (Bullet, particles)")
-      ->type_name("NAME")->check(CLI::IsMember({"kinematic", "physics"}));
+  success->add_option("--sim", settings.sim,
+                      "the simulator: kinematic (default), physics (Bullet, particles) or both (the same scenes in "
+                      "each, side by side)")
+      ->type_name("NAME")->check(CLI::IsMember({"kinematic", "physics", "both"}));
   success->add_flag("--quick", settings.quick, "a short run: " + std::to_string(kQuickTrials) + " trials");
   success->add_flag("--verbose", settings.verbose, "explain every failure");
   addJsonOption(*success, settings.json);
@@ -382,7 +384,23 @@ CLI::App* addSuccessBench(CLI::App& bench, SuccessBenchSettings& settings) {
   return success;
 }
 
-int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
+namespace {
+
+/// The figures of one simulator's run that `--sim both` puts side by side.
+struct SuccessSummary {
+  Json json;                          ///< The run's whole JSON.
+  double rate = 0.0, ci_low = 0.0, ci_high = 0.0;
+  long feasible = 0, successes = 0;
+  std::vector<double> episode_rates;
+  std::map<std::string, long> failures_by_class;
+  double mean_abs_error_g = 0.0, bias_g = 0.0, belief_gap_g = 0.0, spill_g = 0.0, wall_seconds = 0.0;
+};
+
+/// One run of the benchmark in `settings.sim` ("kinematic" or "physics"). With
+/// `physics_scenes_only`, a kinematic run leaves out the scenes the physics simulator cannot
+/// build as a physics run does, so the two run the same scenes. Prints the report and returns
+/// the figures.
+SuccessSummary successRun(const SuccessBenchSettings& settings, bool physics_scenes_only, std::ostream& out) {
   // --only I: runs trial I alone (the scenes are still drawn in full, so it is the same scene).
   const long only = settings.only ? static_cast<long>(*settings.only) : -1;
   const long trials = settings.trials.value_or(settings.quick ? kQuickTrials : kDefaultTrials);
@@ -407,7 +425,7 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   std::vector<Json> unsupported;  // scenes the physics simulator cannot build
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     if (only >= 0 && static_cast<long>(i) != only) continue;
-    if (sim == SimKind::Physics) {
+    if (sim == SimKind::Physics || physics_scenes_only) {
       try {
         PhysicsRobot probe(model, scenes[i].truth.situation, scenes[i].truth.material, scenes[i].truth.fill);
       } catch (const InvalidArgument& e) {
@@ -548,8 +566,8 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   json.set("seed", static_cast<long long>(seed));
   json.setBool("oracle", settings.oracle);
   json.set("sim", settings.sim);
-  if (sim == SimKind::Physics) {
-    json.set("particles_per_trial", static_cast<long>(ParticleOptions{}.count));
+  if (sim == SimKind::Physics) json.set("particles_per_trial", static_cast<long>(ParticleOptions{}.count));
+  if (sim == SimKind::Physics || physics_scenes_only) {
     json.set("physics_unsupported", static_cast<long>(unsupported.size()));
     json.set("physics_unsupported_scenes", unsupported);
   }
@@ -659,8 +677,6 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
   out << "\naccuracy: " << accuracy_text << "\nfailures (feasible scenes):" << (failures_text.empty() ? " none" : failures_text)
       << "\ninfeasible scenes reported a success, by class:" << infeasible_text << "\nsimulated " << fixed(sim_seconds, 0)
       << " s in " << fixed(wall, 1) << " s wall\n";
-  out << json.dump() << '\n';
-  if (!settings.json.empty()) writeJsonFile(settings.json, json);
   if (!settings.markdown.empty()) {
     std::ofstream md(settings.markdown);
     if (!md) throw Error("bench success: cannot write '" + settings.markdown + "'");
@@ -676,6 +692,81 @@ int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
     md << ".\n\nAccuracy: " << accuracy_text << ".\n\nFailures by class (episode 1):"
        << (failures_text.empty() ? " none" : failures_text) << "\n\nInfeasible scenes reported a success, by class:"
        << infeasible_text << "\n";
+  }
+  SuccessSummary summary;
+  summary.json = json;
+  summary.rate = rate;
+  summary.ci_low = ci_low;
+  summary.ci_high = ci_high;
+  summary.feasible = feasible;
+  summary.successes = successes;
+  summary.episode_rates = episode_rates;
+  summary.failures_by_class = failures_by_class;
+  summary.mean_abs_error_g = 1e3 * meanAbs(all_errors);
+  summary.bias_g = 1e3 * mean(all_errors);
+  summary.belief_gap_g = 1e3 * meanAbs(gaps);
+  summary.spill_g = all_errors.empty() ? 0.0 : 1e3 * spilled_total / double(all_errors.size());
+  summary.wall_seconds = wall;
+  return summary;
+}
+
+}  // namespace
+
+int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
+  if (settings.sim != "both") {
+    const SuccessSummary run = successRun(settings, false, out);
+    out << run.json.dump() << '\n';
+    if (!settings.json.empty()) writeJsonFile(settings.json, run.json);
+    return 0;
+  }
+  // --sim both: the same scenes in each simulator (those the physics one can build), each run's
+  // own report, then the two side by side.
+  SuccessBenchSettings one = settings;
+  one.json.clear();
+  one.markdown.clear();
+  one.sim = "kinematic";
+  out << "== kinematic simulator ==\n";
+  const SuccessSummary kinematic = successRun(one, true, out);
+  one.sim = "physics";
+  out << "\n== physics simulator ==\n";
+  const SuccessSummary physics = successRun(one, true, out);
+  const auto rates = [](const SuccessSummary& r) {
+    std::string text;
+    for (double e : r.episode_rates) text += (text.empty() ? "" : " ") + fixed(e, 3);
+    return text;
+  };
+  std::vector<std::vector<std::string>> rows{
+      {"success rate", fixed(kinematic.rate, 3), fixed(physics.rate, 3)},
+      {"95 % interval", "[" + fixed(kinematic.ci_low, 3) + ", " + fixed(kinematic.ci_high, 3) + "]",
+       "[" + fixed(physics.ci_low, 3) + ", " + fixed(physics.ci_high, 3) + "]"},
+      {"successes / feasible", std::to_string(kinematic.successes) + " / " + std::to_string(kinematic.feasible),
+       std::to_string(physics.successes) + " / " + std::to_string(physics.feasible)},
+      {"per episode", rates(kinematic), rates(physics)},
+      {"mean |error| [g]", fixed(kinematic.mean_abs_error_g, 1), fixed(physics.mean_abs_error_g, 1)},
+      {"bias [g]", fixed(kinematic.bias_g, 1), fixed(physics.bias_g, 1)},
+      {"belief - truth [g]", fixed(kinematic.belief_gap_g, 1), fixed(physics.belief_gap_g, 1)},
+      {"mean spill [g]", fixed(kinematic.spill_g, 1), fixed(physics.spill_g, 1)},
+      {"wall [s]", fixed(kinematic.wall_seconds, 1), fixed(physics.wall_seconds, 1)}};
+  for (const auto& [name, count] : kinematic.failures_by_class) {
+    if (name == "infeasible_scene") continue;
+    const auto p = physics.failures_by_class.find(name);
+    const long other = p == physics.failures_by_class.end() ? 0 : p->second;
+    if (count > 0 || other > 0) rows.push_back({"failures: " + name, std::to_string(count), std::to_string(other)});
+  }
+  out << "\n== side by side (the same scenes) ==\n";
+  printTable(out, {"", "kinematic", "physics"}, rows);
+  Json json;
+  json.set("sim", "both");
+  json.set("kinematic", kinematic.json).set("physics", physics.json);
+  json.set("success_rate_difference", physics.rate - kinematic.rate);
+  out << json.dump() << '\n';
+  if (!settings.json.empty()) writeJsonFile(settings.json, json);
+  if (!settings.markdown.empty()) {
+    std::ofstream md(settings.markdown);
+    if (!md) throw Error("bench success: cannot write '" + settings.markdown + "'");
+    md << "# decant bench success: " << settings.robot << ", both simulators\n\nThe same scenes in each (those the "
+       << "physics simulator can build), judged from each simulator's truth.\n\n| | kinematic | physics |\n| --- | --- | --- |\n";
+    for (const auto& row : rows) md << "| " << row[0] << " | " << row[1] << " | " << row[2] << " |\n";
   }
   return 0;
 }

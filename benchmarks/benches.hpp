@@ -120,7 +120,7 @@ struct SuccessBenchSettings {
   std::optional<std::uint64_t> only; ///< --only I: trial I alone.
   std::string models;                ///< --models DIR: the containers (empty: the shipped ones).
   bool oracle = false;               ///< --oracle: the robot is told the simulator's truth.
-  std::string sim = "kinematic";     ///< --sim kinematic|physics: which simulator runs the trials.
+  std::string sim = "kinematic";     ///< --sim kinematic|physics|both: which simulator runs the trials (both: the same scenes in each).
   bool quick = false;                ///< --quick.
   bool verbose = false;              ///< --verbose: explain every failure.
   std::string json;                  ///< --json FILE (empty: none).

@@ -55,10 +55,12 @@ if(DECANT_BUILD_BENCHMARKS)
     --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success.json --markdown ${CMAKE_CURRENT_BINARY_DIR}/bench_success.md)
   set_tests_properties(cli.bench_success_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"second_episode_recovery\"" TIMEOUT 600
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
-  # The same benchmark in the physics simulator (issue 20): one trial, its JSON keys.
-  add_test(NAME cli.bench_success_physics_smoke COMMAND decant bench success --sim physics --trials 1 --episodes 1
+  # The same benchmark in both simulators on the same scene (issue 20): one trial, the physics
+  # run's keys inside the "physics" object beside the "kinematic" one.
+  add_test(NAME cli.bench_success_physics_smoke COMMAND decant bench success --sim both --trials 1 --episodes 1
     --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success_physics.json)
-  set_tests_properties(cli.bench_success_physics_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"particles_per_trial\"" TIMEOUT 600
+  set_tests_properties(cli.bench_success_physics_smoke PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"physics\": \\{\"robot\": \"iiwa14\", \"trials\": 1, \"episodes\": 1, \"seed\": 1, \"oracle\": false, \"sim\": \"physics\", \"particles_per_trial\"" TIMEOUT 900
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
   # The flow cross-check (issue 20) on two sources: its JSON's held-out comparisons.
   add_test(NAME cli.bench_flow_cross_check_smoke COMMAND decant bench flow --cross-check --quick
