@@ -77,6 +77,7 @@ struct PhysicsRobot::Impl {
   mutable RandomStream noise;
   double lagged = 0.0, reading = 0.0, previous_reading = 0.0;
   bool collided = false, slipped = false;
+  double off_fingers = 0.0;            ///< How long the held source has been off a finger [s].
   std::string collision_a, collision_b;
 
   Impl(std::shared_ptr<const KinematicModel> m, const Situation& s, const PhysicsRobotOptions& o)
@@ -127,11 +128,13 @@ struct PhysicsRobot::Impl {
       const Vec3 grasped_in_source = source_in_tool.inverse().translation();
       const double slid = (now * grasped_in_source).norm();
       const double turned = Eigen::AngleAxisd(source_in_tool.linear().transpose() * now.linear()).angle();
-      if (!holding_now || slid > options.slip_distance) {
+      off_fingers = holding_now ? 0.0 : off_fingers + period();
+      const bool lost = off_fingers > options.lost_time - 1e-9;
+      if (lost || slid > options.slip_distance) {
         gripped = false;
         slipped = true;
         if (why.empty())
-          why = !holding_now ? "source slipped from the grip: the fingers lost it"
+          why = lost ? "source slipped from the grip: the fingers lost it for " + std::to_string(off_fingers) + " s"
                              : "source slipped from the grip: it slid " + std::to_string(slid) + " m and turned " +
                                    std::to_string(turned) + " rad in the hand";
       }
@@ -159,6 +162,7 @@ struct PhysicsRobot::Impl {
   void noteGrip() {
     if (holding_now && !gripped) {
       gripped = true;
+      off_fingers = 0.0;
       source_in_tool = toolPose().inverse() * world->bodyPose(source);
     }
   }
@@ -203,6 +207,7 @@ PhysicsRobot::PhysicsRobot(std::shared_ptr<const KinematicModel> model, const Si
   requireNonNegative(options.collision_depth, "options.collision_depth");
   requirePositive(options.touch_force, "options.touch_force");
   requirePositive(options.slip_distance, "options.slip_distance");
+  requirePositive(options.lost_time, "options.lost_time");
   requireNonNegative(options.flight_speed, "options.flight_speed");
   requirePositive(options.max_joint_step, "options.max_joint_step");
   requireNonNegative(options.scale_lag, "options.scale_lag");

@@ -171,6 +171,10 @@ TEST(PhysicsRobot, RefusesWhatItCannotSimulateNamingTheArgument) {
   PhysicsRobotOptions bad;
   bad.control_step = 0.0;
   EXPECT_EQ(argumentOf([&] { PhysicsRobot r(scene.model, scene.situation, rice, 0.1, bad); }), "options.control_step");
+  PhysicsRobotOptions no_debounce;
+  no_debounce.lost_time = 0.0;
+  EXPECT_EQ(argumentOf([&] { PhysicsRobot r(scene.model, scene.situation, rice, 0.1, no_debounce); }),
+            "options.lost_time");
   EXPECT_EQ(argumentOf([&] { PhysicsRobot r(nullptr, scene.situation, rice, 0.1); }), "model");
   PhysicsRobot robot(scene.model, scene.situation, rice, 0.1);
   EXPECT_EQ(argumentOf([&] { robot.moveGripper(1.0); }), "opening");

@@ -29,9 +29,9 @@
 //   collision_depth (it is put down on it). Fingers on the source, the standing source on the
 //   table and particles never count.
 // - Slip: while held, the source sliding more than slip_distance at the fingers (the point between
-//   the pads at the grasp) from where it was gripped, or the fingers losing it without being told
-//   to open, drops it ("source slipped from the grip"); truth().slipped is set. It may turn about
-//   that point (a two-pad grip's torsional friction is small).
+//   the pads at the grasp) from where it was gripped, or the fingers off it for lost_time without
+//   being told to open, drops it ("source slipped from the grip"); truth().slipped is set. It may
+//   turn about that point (a two-pad grip's torsional friction is small).
 // - Sensors: the receiver's scale reads the particles in its inner volume through a first-order
 //   lag (scale_lag), plus scale_bias and Gaussian noise (scale_noise); flowRate() is the
 //   reading's change over the last control period. heldMaterialMass() is the particles in the
@@ -74,6 +74,11 @@ struct PhysicsRobotOptions {
   /// a two-pad grip's torsional friction is small, and what a turned container does (spill, hit,
   /// stand askew) the truth judges.
   double slip_distance = 0.01;
+  /// Both fingers off the held source for this long, without being told to open, counts as lost
+  /// [s]. Bullet's contact points come and go from one step to the next (a pad's point leaves the
+  /// manifold and returns), so one control period without contact is not a loss; a source really
+  /// let go falls slip_distance in 45 ms, so the slide catches a real drop before this does.
+  double lost_time = 0.1;
   double flight_speed = 0.05;           ///< Particles outside both containers faster than this are in flight [m/s].
   double max_joint_step = 0.05;         ///< Pouring control: largest joint change per control period [rad] (as SimulatedRobotOptions).
   double scale_lag = 0.0;               ///< Time constant of the receiver scale's first-order lag [s].
