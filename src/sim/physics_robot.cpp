@@ -258,7 +258,9 @@ Pose PhysicsRobot::toolPose() const { return impl_->toolPose(); }
 
 double PhysicsRobot::gripperOpening() const { return impl_->arm->gripperOpening(); }
 
-bool PhysicsRobot::holding() const { return impl_->gripped && impl_->holding_now; }
+// Held from the grip until it is released or lost: a pad briefly off the source (lost_time) is
+// still a hold, as the slip rule counts it.
+bool PhysicsRobot::holding() const { return impl_->gripped; }
 
 double PhysicsRobot::time() const { return impl_->world->time() - impl_->start_time; }
 

@@ -104,6 +104,7 @@ public:
   Eigen::VectorXd jointPositions() const override;
   Pose toolPose() const override;
   double gripperOpening() const override;
+  /// From the grip until a release or a loss (the slip rule: a pad briefly off the source still holds).
   bool holding() const override;
   double time() const override;
   /// Runs ceil(seconds / control_step) control periods of the current command (header comment).
