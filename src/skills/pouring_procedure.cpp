@@ -50,13 +50,21 @@ class ProcedureClock : public MachineClock {
 public:
   explicit ProcedureClock(RobotInterface& robot) : robot_(robot) {}
   double now() const override { return robot_.time(); }
-  bool wait(double seconds) override { return flow_ != nullptr ? flow_->clock().wait(seconds) : robot_.wait(seconds).ok; }
+  bool wait(double seconds) override {
+    if (flow_ != nullptr) return flow_->clock().wait(seconds);  // flow control keeps its own (FlowControlResult::failure)
+    const MotionResult r = robot_.wait(seconds);
+    if (!r.ok) stopped_ = r.reason;
+    return r.ok;
+  }
   /// Flow control's clock takes over while `flow` is set (null: the robot's again).
   void delegateTo(FlowController* flow) { flow_ = flow; }
+  /// Why the robot last stopped a wait of this clock's own ("" when none did).
+  const std::string& stopped() const noexcept { return stopped_; }
 
 private:
   RobotInterface& robot_;
   FlowController* flow_ = nullptr;
+  std::string stopped_;
 };
 
 /// The procedure's state: its plans, the perception it keeps up to date, and the machines.
@@ -780,6 +788,11 @@ PouringResult PouringProcedure::run() {
                              ? PouringFailure::FlowControl
                              : PouringFailure::Execution;
       s.result.reason = s.top->failureReason();
+      // "robot stopped" says the clock failed; say why the robot stopped (a slip, a collision).
+      const std::string why = s.result.failed_state.find("flow_ctrl") != std::string::npos ? s.result.flow.failure
+                                                                                            : s.clock.stopped();
+      if (s.result.reason == "robot stopped" && !why.empty() && why != s.result.reason)
+        s.result.reason += ": " + why;
       if (s.result.failure == PouringFailure::FlowControl) s.poisonPour(ExecutionStage::FlowControl, s.result.reason);
     }
     return s.result;

@@ -6,6 +6,7 @@
 #include "decant/learners/experience_store.hpp"
 #include "decant/model/inner_volume.hpp"
 #include "decant/sim/simulated_robot.hpp"
+#include "decant/skills/forwarding_robot.hpp"
 #include "decant/skills/pouring_procedure.hpp"
 
 #include "../planners/planner_test_util.hpp"
@@ -272,6 +273,43 @@ TEST(PouringProcedure, AForceGripHoldsTheSourceWithThatForceThroughThePour) {
   } catch (const InvalidArgument& error) {
     EXPECT_EQ(error.argument(), "parameters.grip_force");
   }
+}
+
+/// A robot that stops the 10th wait of a pour with its own reason (an arm's fault, a lost grip).
+class StopsWhilePouring : public ForwardingRobot {
+public:
+  using ForwardingRobot::ForwardingRobot;
+  void commandPouring(const PouringCommand& command) override {
+    pouring_ = true;
+    ForwardingRobot::commandPouring(command);
+  }
+  MotionResult wait(double seconds) override {
+    if (pouring_ && ++waits_ == 10) {
+      MotionResult stopped;
+      stopped.ok = false;
+      stopped.reason = "the arm's drive faulted";
+      return stopped;
+    }
+    return ForwardingRobot::wait(seconds);
+  }
+
+private:
+  bool pouring_ = false;
+  int waits_ = 0;
+};
+
+TEST(PouringProcedure, ARobotThatStopsWhilePouringSaysWhy) {
+  Pour pour;
+  TempStore store("stopped");
+  SimulatedRobot simulated(pour.setup.model, pour.setup.situation, pour.material, pour.fill, pour.options(3));
+  StopsWhilePouring robot(simulated);
+  PlannerContext context(pour.setup.model);
+  PouringProcedure procedure(robot, context, pour.setup.situation, pour.request(store.get(), 3));
+  const PouringResult result = procedure.run();
+  EXPECT_FALSE(result.success);
+  EXPECT_NE(result.failed_state.find("flow_ctrl"), std::string::npos) << result.failed_state;
+  EXPECT_EQ(result.reason.rfind("robot stopped: ", 0), 0u) << result.reason;
+  EXPECT_NE(result.reason.find("the arm's drive faulted"), std::string::npos) << result.reason;
 }
 
 TEST(PouringProcedure, ASourceThatSlipsFromTheGripFailsThePourAtOnceAndPoisonsNothing) {
