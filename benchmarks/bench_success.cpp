@@ -298,17 +298,24 @@ PouringResult runProcedure(RobotInterface& robot, const Scene& sc, PlannerContex
   return procedure.run();
 }
 
+/// The physics simulator's settings for a scene's truth: its scale, `particles` per fill.
+PhysicsRobotOptions physicsOptions(const Scene& sc, std::uint64_t seed, int particles) {
+  PhysicsRobotOptions options;
+  options.seed = seed;
+  options.scale_bias = sc.truth.scale_bias;
+  options.scale_lag = sc.truth.scale_lag;
+  options.held_mass_sensor = false;  // the shipped parallel grippers carry no fingertip sensors
+  options.particles.count = particles;
+  return options;
+}
+
 /// Runs one trial in the chosen simulator and judges it from the truth; `unsupported` gets why
 /// the physics simulator could not build the scene (the trial then does not run).
 Outcome runTrial(const Scene& sc, const std::shared_ptr<KinematicModel>& model, PlannerContext& context,
-                 ExperienceStore& store, SkillSelector& selector, std::uint64_t seed, SimKind sim, PouringResult& result,
-                 std::string& unsupported) {
+                 ExperienceStore& store, SkillSelector& selector, std::uint64_t seed, SimKind sim, int particles,
+                 PouringResult& result, std::string& unsupported) {
   if (sim == SimKind::Physics) {
-    PhysicsRobotOptions options;
-    options.seed = seed;
-    options.scale_bias = sc.truth.scale_bias;
-    options.scale_lag = sc.truth.scale_lag;
-    options.held_mass_sensor = false;  // the shipped parallel grippers carry no fingertip sensors
+    const PhysicsRobotOptions options = physicsOptions(sc, seed, particles);
     std::unique_ptr<PhysicsRobot> robot;
     try {
       robot = std::make_unique<PhysicsRobot>(model, sc.truth.situation, sc.truth.material, sc.truth.fill, options);
@@ -376,6 +383,9 @@ CLI::App* addSuccessBench(CLI::App& bench, SuccessBenchSettings& settings) {
                       "the simulator: kinematic (default), physics (Bullet, particles) or both (the same scenes in "
                       "each, side by side)")
       ->type_name("NAME")->check(CLI::IsMember({"kinematic", "physics", "both"}));
+  success->add_option("--particles", settings.particles,
+                      "physics simulator: particles per fill (default " + std::to_string(settings.particles) + ")")
+      ->type_name("N");
   success->add_flag("--quick", settings.quick, "a short run: " + std::to_string(kQuickTrials) + " trials");
   success->add_flag("--verbose", settings.verbose, "explain every failure");
   addJsonOption(*success, settings.json);
@@ -427,7 +437,8 @@ SuccessSummary successRun(const SuccessBenchSettings& settings, bool physics_sce
     if (only >= 0 && static_cast<long>(i) != only) continue;
     if (sim == SimKind::Physics || physics_scenes_only) {
       try {
-        PhysicsRobot probe(model, scenes[i].truth.situation, scenes[i].truth.material, scenes[i].truth.fill);
+        PhysicsRobot probe(model, scenes[i].truth.situation, scenes[i].truth.material, scenes[i].truth.fill,
+                           physicsOptions(scenes[i], 0, settings.particles));
       } catch (const InvalidArgument& e) {
         Json u;
         u.set("trial", static_cast<long>(i));
@@ -471,7 +482,7 @@ SuccessSummary successRun(const SuccessBenchSettings& settings, bool physics_sce
         if (!selectors.count(key)) selectors.emplace(key, SkillSelector::flowControl());
         PouringResult result;
         std::string cannot;
-        const Outcome o = runTrial(sc, model, context, store, selectors.at(key), trial_seed, sim, result, cannot);
+        const Outcome o = runTrial(sc, model, context, store, selectors.at(key), trial_seed, sim, settings.particles, result, cannot);
         if (!cannot.empty()) throw Error("bench success: trial " + std::to_string(i) + " became unsupported: " + cannot);
         sim_seconds += result.duration;
         if (verbose && !o.success && sc.feasible) {
@@ -566,7 +577,7 @@ SuccessSummary successRun(const SuccessBenchSettings& settings, bool physics_sce
   json.set("seed", static_cast<long long>(seed));
   json.setBool("oracle", settings.oracle);
   json.set("sim", settings.sim);
-  if (sim == SimKind::Physics) json.set("particles_per_trial", static_cast<long>(ParticleOptions{}.count));
+  if (sim == SimKind::Physics) json.set("particles_per_trial", static_cast<long>(settings.particles));
   if (sim == SimKind::Physics || physics_scenes_only) {
     json.set("physics_unsupported", static_cast<long>(unsupported.size()));
     json.set("physics_unsupported_scenes", unsupported);
@@ -713,6 +724,7 @@ SuccessSummary successRun(const SuccessBenchSettings& settings, bool physics_sce
 }  // namespace
 
 int runSuccessBench(const SuccessBenchSettings& settings, std::ostream& out) {
+  require(settings.particles >= 10 && settings.particles <= 20000, "--particles", "must lie in 10..20000");
   if (settings.sim != "both") {
     const SuccessSummary run = successRun(settings, false, out);
     out << run.json.dump() << '\n';

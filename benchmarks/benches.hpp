@@ -121,6 +121,7 @@ struct SuccessBenchSettings {
   std::string models;                ///< --models DIR: the containers (empty: the shipped ones).
   bool oracle = false;               ///< --oracle: the robot is told the simulator's truth.
   std::string sim = "kinematic";     ///< --sim kinematic|physics|both: which simulator runs the trials (both: the same scenes in each).
+  int particles = 600;               ///< --particles N: the physics simulator's particles per fill (ParticleOptions::count).
   bool quick = false;                ///< --quick.
   bool verbose = false;              ///< --verbose: explain every failure.
   std::string json;                  ///< --json FILE (empty: none).

@@ -56,9 +56,15 @@ if(DECANT_BUILD_BENCHMARKS)
   set_tests_properties(cli.bench_success_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"second_episode_recovery\"" TIMEOUT 600
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
   # The same benchmark in both simulators on the same scene (issue 20): one trial, the physics
-  # run's keys inside the "physics" object beside the "kinematic" one.
+  # run's keys inside the "physics" object beside the "kinematic" one. Under the sanitizers with
+  # 150 particles: the code path for memory errors (at 600 the trial takes 11 minutes there).
+  if(DECANT_SANITIZE)
+    set(physics_smoke_particles 150)
+  else()
+    set(physics_smoke_particles 600)
+  endif()
   add_test(NAME cli.bench_success_physics_smoke COMMAND decant bench success --sim both --trials 1 --episodes 1
-    --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success_physics.json)
+    --particles ${physics_smoke_particles} --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success_physics.json)
   set_tests_properties(cli.bench_success_physics_smoke PROPERTIES
     PASS_REGULAR_EXPRESSION "\"physics\": \\{\"robot\": \"iiwa14\", \"trials\": 1, \"episodes\": 1, \"seed\": 1, \"oracle\": false, \"sim\": \"physics\", \"particles_per_trial\"" TIMEOUT 900
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
