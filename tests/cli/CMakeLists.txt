@@ -55,18 +55,21 @@ if(DECANT_BUILD_BENCHMARKS)
     --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success.json --markdown ${CMAKE_CURRENT_BINARY_DIR}/bench_success.md)
   set_tests_properties(cli.bench_success_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"second_episode_recovery\"" TIMEOUT 600
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
-  # The same benchmark in both simulators on the same scene (issue 20): one trial, the physics
-  # run's keys inside the "physics" object beside the "kinematic" one. Under the sanitizers with
-  # 150 particles: the code path for memory errors (at 600 the trial takes 11 minutes there).
+  # The same benchmark in both simulators on the same scene (issue 20): one trial that the physics
+  # simulator runs (none unsupported), its keys inside the "physics" object beside the "kinematic" one. Under the sanitizers with
+  # 300 particles: the code path for memory errors (at 600 the trial takes 11 minutes there; at 150
+  # the particles are too large for the scene's bottle and no physics trial would run).
   if(DECANT_SANITIZE)
-    set(physics_smoke_particles 150)
+    set(physics_smoke_particles 300)
+    set(physics_smoke_timeout 1500)
   else()
     set(physics_smoke_particles 600)
+    set(physics_smoke_timeout 900)
   endif()
   add_test(NAME cli.bench_success_physics_smoke COMMAND decant bench success --sim both --trials 1 --episodes 1
     --particles ${physics_smoke_particles} --json ${CMAKE_CURRENT_BINARY_DIR}/bench_success_physics.json)
   set_tests_properties(cli.bench_success_physics_smoke PROPERTIES
-    PASS_REGULAR_EXPRESSION "\"physics\": \\{\"robot\": \"iiwa14\", \"trials\": 1, \"episodes\": 1, \"seed\": 1, \"oracle\": false, \"sim\": \"physics\", \"particles_per_trial\"" TIMEOUT 900
+    PASS_REGULAR_EXPRESSION "\"physics\": \\{\"robot\": \"iiwa14\", \"trials\": 1, \"episodes\": 1, \"seed\": 1, \"oracle\": false, \"sim\": \"physics\", \"particles_per_trial\": [0-9]+, \"physics_unsupported\": 0," TIMEOUT ${physics_smoke_timeout}
     ENVIRONMENT "DECANT_MODEL_DIR=${DECANT_SOURCE_MODEL_DIR}")
   # The flow cross-check (issue 20) on two sources: its JSON's held-out comparisons.
   add_test(NAME cli.bench_flow_cross_check_smoke COMMAND decant bench flow --cross-check --quick
