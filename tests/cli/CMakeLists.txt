@@ -61,7 +61,7 @@ if(DECANT_BUILD_BENCHMARKS)
   # the particles are too large for the scene's bottle and no physics trial would run).
   if(DECANT_SANITIZE)
     set(physics_smoke_particles 300)
-    set(physics_smoke_timeout 1500)
+    set(physics_smoke_timeout 2700)
   else()
     set(physics_smoke_particles 600)
     set(physics_smoke_timeout 900)
